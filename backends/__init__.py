@@ -1,0 +1,1 @@
+"""Renderers under test, behind one protocol (base.py) and one registry (registry.py)."""
