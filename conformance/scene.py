@@ -419,7 +419,10 @@ class Scene:
         return {"format": FORMAT, **_to_plain(self)}
 
     def to_json(self, indent: int | None = 1) -> str:
-        return json.dumps(self.to_dict(), indent=indent, sort_keys=False)
+        """JSON text; with an indent, rows of numbers stay on one line so a person can edit it."""
+        if indent is None:
+            return json.dumps(self.to_dict(), separators=(",", ":"))
+        return _readable_json(self.to_dict(), indent)
 
     def content_hash(self) -> str:
         """sha256 of the canonical JSON, without `meta`: equal scenes hash equal."""
@@ -470,6 +473,23 @@ def load_scene(path) -> Scene:
 
 
 # ---------------------------------------------------------------- plain <-> dataclass
+
+def _readable_json(value, indent, depth=0) -> str:
+    pad, inner = " " * (indent * depth), " " * (indent * (depth + 1))
+    if isinstance(value, dict):
+        if not value:
+            return "{}"
+        items = [f"{inner}{json.dumps(k)}: {_readable_json(v, indent, depth + 1)}" for k, v in value.items()]
+        return "{\n" + ",\n".join(items) + "\n" + pad + "}"
+    if isinstance(value, list) and value and not all(isinstance(v, (int, float, str, bool)) or v is None
+                                                     for v in value):
+        flat_rows = all(isinstance(v, list) and all(not isinstance(x, (list, dict)) for x in v) for v in value)
+        if flat_rows and len(value) <= 4 and sum(len(v) for v in value) <= 16:
+            return json.dumps(value)          # a 4x4 matrix on one line reads best
+        items = [inner + _readable_json(v, indent, depth + 1) for v in value]
+        return "[\n" + ",\n".join(items) + "\n" + pad + "]"
+    return json.dumps(value)
+
 
 _NESTED = {  # field name -> (dataclass, is a list)
     "target": (Target, False), "passes": (Pass, True), "nodes": (Node, True),

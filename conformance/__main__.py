@@ -1,0 +1,206 @@
+"""The command line: run, replay, list, backends.
+
+Exit codes: 0 nothing unexpected, 1 unexpected results, 2 bad usage or bad input (with a
+one-line message naming what is wrong, and no partial output passed off as a result).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+EXIT_OK, EXIT_UNEXPECTED, EXIT_USAGE = 0, 1, 2
+
+
+class UsageError(Exception):
+    """Bad input from the user; printed as one line, exit code 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        raise UsageError(message)
+
+
+def _positive(kind, lo=0):
+    def parse(text):
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+        if value < lo:
+            raise argparse.ArgumentTypeError(f"must be >= {lo}, got {text}")
+        return value
+    return parse
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="conformance", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    run = sub.add_parser("run", help="run features against backends and write a report folder")
+    run.add_argument("--backend", default="numba", help="comma-separated backend names or package.module:Class")
+    run.add_argument("--driver", default="auto", help="comma-separated drivers for backends that take one "
+                     "(moderngl: auto, llvmpipe, softpipe, ...)")
+    run.add_argument("--features", default="core", help="comma-separated ids, shell patterns (depth.*) or families (core)")
+    run.add_argument("--examples", type=_positive(int), default=25, help="generated examples per feature and backend")
+    run.add_argument("--seed", type=_positive(int), default=0)
+    run.add_argument("--size", type=_positive(int, 1), default=64, help="target width and height in pixels")
+    run.add_argument("--out", default="conformance-out", help="output folder")
+    run.add_argument("--timeout", type=_positive(float, 0.001), default=60.0, help="seconds per example")
+    run.add_argument("--memory-limit", type=_positive(int, 64), default=None, help="MiB of address space per worker")
+    run.add_argument("--no-shrink", action="store_true", help="do not shrink failures")
+    run.add_argument("--quiet", action="store_true", help="no progress bar")
+
+    replay = sub.add_parser("replay", help="render one scene on the reference and a backend, print the verdict")
+    replay.add_argument("scene")
+    replay.add_argument("--backend", default="numba")
+    replay.add_argument("--driver", default="auto")
+    replay.add_argument("--feature", default=None, help="policy to judge by (default: the scene's meta.feature)")
+    replay.add_argument("--out", default=None, help="write reference/output/diff PNGs here")
+
+    sub.add_parser("list", help="the feature catalogue with § sections and backend support")
+    backends = sub.add_parser("backends", help="backends with driver identity and precision")
+    backends.add_argument("--json", action="store_true")
+    return parser
+
+
+def _backend_classes(spec_list: str) -> dict:
+    from backends import registry
+    specs = [s.strip() for s in spec_list.split(",") if s.strip()]
+    if not specs:
+        raise UsageError("--backend: empty backend list")
+    try:
+        return {spec: registry.resolve(spec) for spec in specs}
+    except registry.UnknownBackend as exc:
+        raise UsageError(str(exc)) from None
+
+
+def _features(spec: str):
+    from conformance import features
+    try:
+        return features.select(spec)
+    except features.UnknownFeature as exc:
+        raise UsageError(str(exc)) from None
+
+
+def cmd_run(args) -> int:
+    from conformance import runner
+    classes = _backend_classes(args.backend)
+    feats = _features(args.features)
+    drivers = [d.strip() for d in args.driver.split(",") if d.strip()] or ["auto"]
+    out = Path(args.out)
+    if out.exists() and any(out.iterdir()):
+        raise UsageError(f"--out: {out} is not empty (choose a new folder)")
+    cfg = runner.RunConfig(backends=list(classes), features=feats, out=out, drivers=drivers,
+                           examples=args.examples, seed=args.seed, size=args.size, timeout_s=args.timeout,
+                           memory_limit_mb=args.memory_limit, shrink=not args.no_shrink,
+                           progress=not args.quiet, argv=sys.argv[1:])
+    summary = runner.run(cfg, classes)
+    print(runner.format_table(summary))
+    for column in summary["run"]["columns"]:
+        if column["unavailable"]:
+            print(f"{column['spec']}/{column['driver']}: unavailable: {column['unavailable']}")
+    print(f"results: {out}/summary.json, {out}/results.jsonl; "
+          f"{summary['run']['duration_s']:.1f} s, {summary['run']['reference']['compilations']} reference compilations")
+    return EXIT_UNEXPECTED if summary["unexpected"] else EXIT_OK
+
+
+def cmd_replay(args) -> int:
+    from conformance import features
+    from conformance.evaluate import Evaluator, ReferenceCache
+    from conformance.scene import load_scene
+    from conformance.worker import BackendWorker, WorkerUnavailable
+    scene = load_scene(args.scene)
+    classes = _backend_classes(args.backend)
+    if len(classes) != 1:
+        raise UsageError("--backend: replay takes exactly one backend")
+    spec, cls = next(iter(classes.items()))
+    feature_id = args.feature or scene.meta.get("feature")
+    if not feature_id:
+        raise UsageError(f"{args.scene}: meta.feature is missing; pass --feature to choose the policy")
+    try:
+        feature = features.get(feature_id)
+    except features.UnknownFeature as exc:
+        raise UsageError(str(exc)) from None
+    from conformance.runner import takes_driver
+    options = {"driver": args.driver} if takes_driver(cls) else {}
+    worker = BackendWorker(spec, options)
+    try:
+        worker.start()
+    except WorkerUnavailable as exc:
+        print(f"conformance: backend {spec} unavailable: {exc}", file=sys.stderr)
+        return EXIT_UNEXPECTED
+    try:
+        example = Evaluator(worker, feature.policy, ReferenceCache())(scene)
+    finally:
+        worker.close()
+    recorded = scene.meta.get("status")
+    print(f"{feature.id} on {worker.hello.name}/{worker.hello.describe.get('driver', spec)}: {example.status}"
+          + (f" (recorded: {recorded})" if recorded else ""))
+    if example.reason:
+        print(f"  {example.reason}")
+    if example.metrics:
+        print("  " + json.dumps({k: v for k, v in example.metrics.items() if k != "traceback"}, sort_keys=True))
+    if args.out and example.expectation is not None:
+        from conformance import artefacts
+        paths = artefacts.write_images(Path(args.out), "replay", scene.content_hash()[:16],
+                                       example.expectation, example.frame, example.verdict)
+        print("  images: " + ", ".join(str(Path(args.out) / p) for p in paths.values()))
+    return EXIT_UNEXPECTED if example.failing else EXIT_OK
+
+
+def cmd_list(args) -> int:
+    from backends.registry import BUILTIN, resolve
+    from conformance import features
+    supported = {}
+    for name in BUILTIN:
+        try:
+            supported[name] = set(getattr(resolve(name), "CAPABILITIES", ()))
+        except Exception:  # noqa: BLE001 - a backend that cannot load supports nothing here
+            supported[name] = set()
+    names = list(supported)
+    print(f"{'feature':24} {'family':8} {'§ section':34} " + " ".join(f"{n:9}" for n in names))
+    for f in features.all_features():
+        marks = " ".join(f"{'yes' if f.id in supported[n] else '-':9}" for n in names)
+        print(f"{f.id:24} {f.family:8} {f.section:34} {marks}")
+        print(f"{'':24} {f.description}")
+    return EXIT_OK
+
+
+def cmd_backends(args) -> int:
+    from conformance.backends_info import describe_all
+    info = describe_all()
+    if args.json:
+        print(json.dumps(info, indent=1))
+        return EXIT_OK
+    for entry in info:
+        if not entry.get("available", True):
+            print(f"{entry['backend']}/{entry['driver']}: unavailable — {entry['reason']}")
+            continue
+        p = entry.get("precision", {})
+        extra = "".join(f", {k} {entry[k]}" for k in ("max_anisotropy", "max_samples") if entry.get(k) is not None)
+        print(f"{entry['backend']}/{entry['driver']}: {entry.get('renderer', '')} | {entry.get('version', '')} | "
+              f"subpixel bits {p.get('subpixel_bits')}, depth {','.join(p.get('depth_formats', []))}{extra}")
+    return EXIT_OK
+
+
+COMMANDS = {"run": cmd_run, "replay": cmd_replay, "list": cmd_list, "backends": cmd_backends}
+
+
+def main(argv=None) -> int:
+    from conformance.scene import SceneError
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+        return COMMANDS[args.command](args)
+    except (UsageError, SceneError) as exc:
+        print(f"conformance: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("conformance: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,89 @@
+"""One example, end to end: backend render (in its worker), reference render, judge.
+
+Everything that can go wrong becomes a status here: a backend that raises or dies is a
+`crash`, one that overruns is a `timeout`, a reference failure is the harness's `error`.
+"""
+from __future__ import annotations
+
+import time
+import traceback
+from dataclasses import dataclass, field
+
+from conformance import compare
+from conformance.precision import Precision
+
+FAILING = ("fail", "timeout", "crash", "error")
+
+
+@dataclass
+class Example:
+    """A judged example; `expectation`, `frame` and `verdict` stay in memory for artefacts."""
+    scene: object
+    status: str
+    reason: str = ""
+    metrics: dict = field(default_factory=dict)
+    score: float = 0.0
+    timings: dict = field(default_factory=dict)
+    expectation: object = None
+    frame: object = None
+    verdict: object = None
+
+    @property
+    def failing(self) -> bool:
+        return self.status in FAILING
+
+
+class ReferenceCache:
+    """Expectations by (scene hash, declared precision): backends with equal precision share one."""
+
+    def __init__(self, limit: int = 256):
+        self._items: dict = {}
+        self.limit = limit
+
+    def get(self, scene, precision: Precision):
+        from reference import render
+        key = (scene.content_hash(), precision)
+        if key not in self._items:
+            if len(self._items) >= self.limit:
+                self._items.pop(next(iter(self._items)))
+            self._items[key] = render(scene, precision)
+        return self._items[key]
+
+
+class Evaluator:
+    """Judges scenes for one backend column under one feature's policy."""
+
+    def __init__(self, worker, policy, references: ReferenceCache):
+        self.worker = worker
+        self.policy = policy
+        self.references = references
+        self.precision = Precision.from_dict(worker.hello.precision)
+
+    def __call__(self, scene) -> Example:
+        outcome = self.worker.render(scene)
+        timings = {"backend_s": round(outcome.seconds, 6)}
+        if outcome.kind == "unsupported":
+            return Example(scene, "unsupported", reason=_one_line(outcome.detail), timings=timings)
+        if outcome.kind in ("crash", "timeout"):
+            return Example(scene, outcome.kind, reason=_one_line(outcome.detail), timings=timings, score=1e9)
+        if outcome.kind == "error":
+            return Example(scene, "crash", reason="backend raised " + _one_line(outcome.detail),
+                           timings=timings, score=1e9)
+        t0 = time.perf_counter()
+        try:
+            expectation = self.references.get(scene, self.precision)
+        except Exception as exc:  # noqa: BLE001 - the harness's own failure is a status, not a crash
+            return Example(scene, "error", reason=f"reference failed: {type(exc).__name__}: {exc}",
+                           timings=timings, metrics={"traceback": traceback.format_exc(limit=4)})
+        timings["reference_s"] = round(time.perf_counter() - t0, 6)
+        t0 = time.perf_counter()
+        verdict = compare.judge(expectation, outcome.frame, self.policy)
+        timings["judge_s"] = round(time.perf_counter() - t0, 6)
+        return Example(scene, verdict.status, reason=verdict.reason, metrics=dict(verdict.metrics),
+                       score=float(compare.score(verdict)), timings=timings, expectation=expectation,
+                       frame=outcome.frame, verdict=verdict)
+
+
+def _one_line(text: str) -> str:
+    lines = [line for line in str(text).strip().splitlines() if line.strip()]
+    return lines[0][:300] if lines else ""

@@ -1,0 +1,167 @@
+"""Results on disk: one JSON line per example, and the summary computed from those lines.
+
+The summary is always derived from results.jsonl (never kept only in memory), so a
+report, a resumed run and a merge of shards all agree with what was recorded.
+Schema: docs/results.md.
+"""
+from __future__ import annotations
+
+import json
+import os
+import statistics
+from pathlib import Path
+
+RESULTS = "results.jsonl"
+SUMMARY = "summary.json"
+RUN = "run.json"
+SCHEMA = "conformance-results/1"
+
+# Worst-of order for verdicts, best to worst (piglit's order).
+RANKED = ("pass", "warn", "fail", "timeout", "crash")
+# Statuses outside the ranking: they neither pass nor fail a feature.
+NEUTRAL = ("unsupported", "skip")
+# A result the harness cannot vouch for; always unexpected.
+HARNESS = ("error",)
+UNEXPECTED = ("fail", "timeout", "crash", "error")
+
+METRICS_REPORTED = ("ssim", "bad_pixels", "bad_fraction", "max_abs", "mean_abs", "psnr",
+                    "depth_bad_pixels", "depth_max_abs")
+# For each metric, which direction is worse.
+WORSE_IS_LOWER = {"ssim", "psnr"}
+
+
+def rank(status: str) -> int:
+    if status in RANKED:
+        return RANKED.index(status)
+    if status in HARNESS:
+        return len(RANKED)
+    return -1          # unsupported / skip: better than any verdict for worst-of
+
+
+def worst(statuses) -> str:
+    statuses = list(statuses)
+    if not statuses:
+        return "skip"
+    ranked = [s for s in statuses if rank(s) >= 0]
+    if not ranked:
+        return "unsupported" if "unsupported" in statuses else "skip"
+    return max(ranked, key=rank)
+
+
+class ResultsWriter:
+    """Appends example records; each line is flushed and synced before render goes on."""
+
+    def __init__(self, out: Path):
+        self.path = Path(out) / RESULTS
+        self._fh = open(self.path, "a", encoding="utf-8")
+
+    def append(self, record: dict):
+        self._fh.write(json.dumps(record, sort_keys=True, allow_nan=False, default=_plain) + "\n")
+        self._fh.flush()
+        os.fsync(self._fh.fileno())
+
+    def close(self):
+        self._fh.close()
+
+
+def _plain(value):
+    if hasattr(value, "item"):
+        return value.item()
+    if hasattr(value, "tolist"):
+        return value.tolist()
+    raise TypeError(f"not JSON-serialisable: {type(value).__name__}")
+
+
+def read_records(out: Path) -> list:
+    """Every complete record; a last line cut off by a kill is ignored."""
+    path = Path(out) / RESULTS
+    if not path.exists():
+        return []
+    records = []
+    with open(path, encoding="utf-8") as fh:
+        for line in fh:
+            if not line.endswith("\n"):
+                break
+            try:
+                records.append(json.loads(line))
+            except json.JSONDecodeError:
+                break
+    return records
+
+
+def row_key(record: dict) -> tuple:
+    return record["feature"], record["backend"], record["driver"]
+
+
+def _metric_stats(records, name):
+    values = [r["metrics"][name] for r in records if isinstance(r.get("metrics", {}).get(name), (int, float))]
+    if not values:
+        return None, None
+    worst_value = min(values) if name in WORSE_IS_LOWER else max(values)
+    return worst_value, statistics.median(values)
+
+
+def summarize_row(records: list) -> dict:
+    """One feature × backend × driver row from its example records."""
+    first = records[0]
+    statuses = [r["status"] for r in records]
+    counts = {}
+    for s in statuses:
+        counts[s] = counts.get(s, 0) + 1
+    status = worst(statuses)
+    worst_metrics, median_metrics = {}, {}
+    for name in METRICS_REPORTED:
+        w, m = _metric_stats(records, name)
+        if w is not None:
+            worst_metrics[name], median_metrics[name] = w, m
+    # The minimal failing scene: hypothesis's shrunk one, else the first failing directed case.
+    minimal = ([r for r in records if r.get("phase") == "minimal"]
+               or [r for r in records if r.get("phase") == "directed" and r["status"] in UNEXPECTED][:1])
+    judged = [r for r in records if r["status"] in RANKED or r["status"] in HARNESS]
+    worst_record = max(judged, key=lambda r: (rank(r["status"]), r.get("score", 0.0)), default=None)
+    chosen = minimal[-1] if minimal else worst_record
+    return {
+        "feature": first["feature"],
+        "backend": first["backend"],
+        "driver": first["driver"],
+        "status": status,
+        "examples": len(records),
+        "counts": counts,
+        "worst": worst_metrics,
+        "median": median_metrics,
+        "reason": (chosen or first).get("reason", ""),
+        "minimal_scene": minimal[-1]["artefacts"].get("scene") if minimal else None,
+        "replay": minimal[-1].get("replay") if minimal else None,
+        "worst_example": {"scene_hash": worst_record["scene_hash"], "status": worst_record["status"],
+                          "artefacts": worst_record.get("artefacts", {})} if worst_record else None,
+    }
+
+
+def summarize(records: list, run_info: dict) -> dict:
+    groups: dict = {}
+    for r in records:
+        groups.setdefault(row_key(r), []).append(r)
+    rows = [summarize_row(rs) for rs in groups.values()]
+    columns = sorted({(r["backend"], r["driver"]) for r in rows}, key=lambda c: [
+        (r["backend"], r["driver"]) for r in rows].index(c))
+    totals = {}
+    for backend, driver in columns:
+        mine = [r for r in rows if (r["backend"], r["driver"]) == (backend, driver)]
+        judged = [r for r in mine if r["status"] not in NEUTRAL]
+        passed = [r for r in judged if r["status"] in ("pass", "warn", "expected-fail")]
+        totals[f"{backend}/{driver}"] = {
+            "features": len(mine), "judged": len(judged), "passed": len(passed),
+            "conformance": (len(passed) / len(judged)) if judged else None,
+        }
+    unexpected = [r for r in rows if r["status"] in UNEXPECTED]
+    return {"schema": SCHEMA, "run": run_info, "rows": rows, "columns": [list(c) for c in columns],
+            "totals": totals, "unexpected": len(unexpected)}
+
+
+def write_json_atomic(path: Path, data):
+    """Write via a temporary file and rename, so a reader never sees half a file."""
+    path = Path(path)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(data, indent=1, sort_keys=False, allow_nan=False, default=_plain) + "\n",
+                   encoding="utf-8")
+    os.replace(tmp, path)

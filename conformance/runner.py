@@ -1,0 +1,249 @@
+"""`conformance run`: every selected feature against every backend column, recorded as it goes.
+
+A column is one backend with one driver (moderngl/llvmpipe, moderngl/softpipe, numba/numba).
+Each column lives in its own worker process; the reference runs here. Every example is
+appended to results.jsonl before the next one starts; summary.json is derived from it.
+"""
+from __future__ import annotations
+
+import datetime as _dt
+import inspect
+import platform
+import shlex
+import socket
+import sys
+import time
+from dataclasses import dataclass, field
+from importlib import metadata
+from pathlib import Path
+
+from conformance import artefacts, results
+from conformance.evaluate import Evaluator, Example, ReferenceCache
+from conformance.search import SearchConfig, run_directed, run_search
+from conformance.worker import DEFAULT_TIMEOUT_S, BackendWorker, WorkerUnavailable
+
+DEPENDENCIES = ("numpy", "jax", "jaxlib", "numba", "moderngl", "hypothesis", "scikit-image", "pillow")
+
+
+@dataclass
+class RunConfig:
+    backends: list
+    features: list
+    out: Path
+    drivers: list = field(default_factory=lambda: ["auto"])
+    examples: int = 25
+    seed: int = 0
+    size: int = 64
+    timeout_s: float = DEFAULT_TIMEOUT_S
+    memory_limit_mb: int | None = None
+    shrink: bool = True
+    progress: bool = True
+    argv: list = field(default_factory=list)
+
+
+@dataclass
+class Column:
+    """One backend × driver under test, with its worker."""
+    spec: str
+    driver: str
+    takes_driver: bool
+    worker: BackendWorker | None = None
+    unavailable: str = ""
+
+    @property
+    def backend(self) -> str:
+        return self.worker.hello.name if self.worker and self.worker.hello else self.spec
+
+    @property
+    def driver_name(self) -> str:
+        if self.worker and self.worker.hello:
+            return str(self.worker.hello.describe.get("driver") or self.driver)
+        return self.driver if self.takes_driver else self.spec
+
+
+def takes_driver(backend_class) -> bool:
+    try:
+        return "driver" in inspect.signature(backend_class).parameters
+    except (TypeError, ValueError):
+        return False
+
+
+def make_columns(backend_classes: dict, drivers: list) -> list:
+    """Backends that take a driver get one column per driver; the others get one column."""
+    columns = []
+    for spec, cls in backend_classes.items():
+        if takes_driver(cls):
+            columns.extend(Column(spec, d, True) for d in drivers)
+        else:
+            columns.append(Column(spec, spec, False))
+    return columns
+
+
+def versions() -> dict:
+    out = {"python": platform.python_version()}
+    for name in ("pipeline-conformance",) + DEPENDENCIES:
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            out[name] = None
+    return out
+
+
+def _now() -> str:
+    return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+
+
+class Recorder:
+    """Turns judged examples into records, scene files and pictures."""
+
+    def __init__(self, cfg: RunConfig, writer: results.ResultsWriter):
+        self.cfg = cfg
+        self.writer = writer
+        self.worst_pass: dict = {}
+        self.replay_prefix = "conformance replay"
+
+    def __call__(self, column: Column, feature, example: Example, phase: str, name: str):
+        scene = example.scene
+        sub = f"{feature.id}/{column.backend}-{column.driver_name}"
+        stem = scene.content_hash()[:16]
+        meta = dict(scene.meta, feature=feature.id, backend=column.spec, driver=column.driver_name,
+                    status=example.status, phase=phase, name=name)
+        scene_path = artefacts.write_scene(self.cfg.out, sub, scene.replace(meta=meta), stem)
+        paths = {"scene": scene_path}
+        key = (feature.id, column.spec, column.driver_name)
+        wants_images = example.status not in ("pass", "unsupported") or example.score > self.worst_pass.get(key, -1.0)
+        if example.status == "pass" and wants_images:
+            self.worst_pass[key] = example.score
+        if wants_images and example.expectation is not None:
+            paths.update(artefacts.write_images(self.cfg.out, sub, stem, example.expectation, example.frame,
+                                                example.verdict))
+        replay = " ".join([self.replay_prefix, shlex.quote(str(Path(self.cfg.out) / scene_path)),
+                           "--backend", shlex.quote(column.spec)]
+                          + (["--driver", shlex.quote(column.driver)] if column.takes_driver else []))
+        self.writer.append({
+            "feature": feature.id, "backend": column.backend, "driver": column.driver_name,
+            "scene_hash": scene.content_hash(), "seed": self.cfg.seed, "phase": phase, "name": name,
+            "status": example.status, "reason": example.reason, "score": example.score,
+            "metrics": {k: v for k, v in example.metrics.items() if k != "traceback"},
+            "artefacts": paths, "replay": replay, "timings": example.timings, "time": _now(),
+        })
+
+
+class Progress:
+    """A one-line progress bar on a terminal; plain lines elsewhere (CI logs)."""
+
+    def __init__(self, total: int, enabled: bool):
+        self.total, self.done, self.enabled = total, 0, enabled
+        self.tty = enabled and sys.stderr.isatty()
+
+    def step(self, label: str):
+        self.done += 1
+        if not self.enabled:
+            return
+        width = 24
+        filled = int(width * self.done / max(1, self.total))
+        line = f"[{'#' * filled}{'.' * (width - filled)}] {self.done}/{self.total} {label}"
+        if self.tty:
+            sys.stderr.write("\r" + line[:100].ljust(100))
+            if self.done == self.total:
+                sys.stderr.write("\n")
+        else:
+            sys.stderr.write(line + "\n")
+        sys.stderr.flush()
+
+
+def start_columns(columns: list, cfg: RunConfig):
+    for column in columns:
+        options = {"driver": column.driver} if column.takes_driver else {}
+        column.worker = BackendWorker(column.spec, options, timeout_s=cfg.timeout_s,
+                                      memory_limit_mb=cfg.memory_limit_mb)
+        try:
+            column.worker.start()
+        except WorkerUnavailable as exc:
+            column.unavailable = str(exc)
+
+
+def run(cfg: RunConfig, backend_classes: dict) -> dict:
+    """Run everything; returns the summary (also written to summary.json)."""
+    out = Path(cfg.out)
+    out.mkdir(parents=True, exist_ok=True)
+    started = time.time()
+    columns = make_columns(backend_classes, cfg.drivers)
+    start_columns(columns, cfg)
+    run_info = {
+        "started": _now(), "argv": cfg.argv, "seed": cfg.seed, "examples": cfg.examples, "size": cfg.size,
+        "timeout_s": cfg.timeout_s, "features": [f.id for f in cfg.features], "host": socket.gethostname(),
+        "platform": platform.platform(), "versions": versions(),
+        "columns": [{"backend": c.backend, "driver": c.driver_name, "spec": c.spec,
+                     "describe": c.worker.hello.describe if c.worker and c.worker.hello else {},
+                     "precision": c.worker.hello.precision if c.worker and c.worker.hello else {},
+                     "unavailable": c.unavailable} for c in columns],
+    }
+    results.write_json_atomic(out / results.RUN, run_info)
+    writer = results.ResultsWriter(out)
+    recorder = Recorder(cfg, writer)
+    references = ReferenceCache()
+    progress = Progress(len(cfg.features) * len(columns), cfg.progress)
+    try:
+        for feature in cfg.features:
+            for column in columns:
+                _run_cell(cfg, feature, column, recorder, references)
+                progress.step(f"{feature.id} on {column.backend}/{column.driver_name}")
+    finally:
+        writer.close()
+        for column in columns:
+            if column.worker:
+                column.worker.close()
+    run_info["finished"] = _now()
+    run_info["duration_s"] = round(time.time() - started, 3)
+    run_info["reference"] = reference_info()
+    results.write_json_atomic(out / results.RUN, run_info)
+    summary = results.summarize(results.read_records(out), run_info)
+    results.write_json_atomic(out / results.SUMMARY, summary)
+    return summary
+
+
+def reference_info() -> dict:
+    import reference
+    return {"compilations": reference.compilation_count()}
+
+
+def _run_cell(cfg: RunConfig, feature, column: Column, recorder: Recorder, references: ReferenceCache):
+    def record(example, phase, name):
+        recorder(column, feature, example, phase, name)
+
+    if column.unavailable:
+        for name, scene in feature.directed(cfg.size)[:1]:
+            record(Example(scene, "skip", reason=f"backend unavailable: {column.unavailable}"), "directed", name)
+        return
+    if feature.id not in column.worker.hello.capabilities:
+        for name, scene in feature.directed(cfg.size)[:1]:
+            record(Example(scene, "unsupported", reason=f"{column.backend} does not declare {feature.id}"),
+                   "directed", name)
+        return
+    evaluate = Evaluator(column.worker, feature.policy, references)
+    run_directed(feature, cfg.size, evaluate, record)
+    if cfg.examples > 0:
+        database = Path(cfg.out) / "hypothesis" / f"{column.backend}-{column.driver_name}"
+        run_search(feature, SearchConfig(cfg.examples, cfg.seed, cfg.size, database, cfg.shrink),
+                   evaluate, record)
+
+
+def format_table(summary: dict) -> str:
+    """The per-feature table printed at the end of a run."""
+    header = ("feature", "backend/driver", "status", "examples", "worst ssim", "worst bad px", "detail")
+    rows = []
+    for r in summary["rows"]:
+        w = r.get("worst", {})
+        rows.append((r["feature"], f"{r['backend']}/{r['driver']}", r["status"], str(r["examples"]),
+                     f"{w['ssim']:.4f}" if "ssim" in w else "-",
+                     str(int(w["bad_pixels"])) if "bad_pixels" in w else "-",
+                     (r.get("reason") or "")[:60] if r["status"] not in ("pass",) else ""))
+    widths = [max(len(x[i]) for x in rows + [header]) for i in range(len(header))]
+    lines = ["  ".join(h.ljust(wd) for h, wd in zip(header, widths)).rstrip(),
+             "  ".join("-" * wd for wd in widths)]
+    lines += ["  ".join(c.ljust(wd) for c, wd in zip(row, widths)).rstrip() for row in rows]
+    for col, t in summary["totals"].items():
+        pct = f"{100 * t['conformance']:.0f}%" if t["conformance"] is not None else "n/a"
+        lines.append(f"{col}: {t['passed']}/{t['judged']} features conform ({pct})")
+    return "\n".join(lines)

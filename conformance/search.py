@@ -1,0 +1,103 @@
+"""Finding failures: a feature's directed cases, then hypothesis search and shrinking.
+
+hypothesis.target() steers generation toward the worst error; a failure shrinks to a
+minimal scene. Evaluations are cached by scene hash, so shrinking never renders the
+same scene twice and hypothesis's final replay of the minimal example agrees with it.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+from hypothesis import HealthCheck, Phase, given, settings, target
+from hypothesis import seed as hypothesis_seed
+from hypothesis.database import DirectoryBasedExampleDatabase
+from hypothesis.errors import HypothesisException
+
+SHRINK_BUDGET_CALLS = 150   # renders spent shrinking one failure; enough for scenes of tens of triangles
+SHRINK_BUDGET_S = 90.0      # and wall time, so one stubborn feature cannot stall a CI run
+
+
+class _Failed(Exception):
+    """Raised inside the hypothesis test to mark an example as failing."""
+
+
+@dataclass
+class SearchConfig:
+    examples: int
+    seed: int
+    size: int
+    database: Path | None = None
+    shrink: bool = True
+
+
+def run_directed(feature, size: int, evaluate: Callable, record: Callable):
+    """Evaluate each directed case once; returns the failing examples."""
+    failures = []
+    for name, scene in feature.directed(size):
+        example = evaluate(scene)
+        record(example, phase="directed", name=name)
+        if example.failing:
+            failures.append(example)
+    return failures
+
+
+def run_search(feature, config: SearchConfig, evaluate: Callable, record: Callable):
+    """Generated examples, then (on failure) shrinking; records generated and minimal examples.
+
+    Returns the minimal failing Example, or None.
+    """
+    cache: dict = {}
+    state = {"failing": None, "shrink_calls": 0, "shrink_started": None, "index": 0}
+
+    def judged(scene):
+        key = scene.content_hash()
+        if key in cache:
+            return cache[key], True
+        example = evaluate(scene)
+        cache[key] = example
+        return example, False
+
+    def prop(scene):
+        shrinking = state["failing"] is not None
+        if shrinking and scene.content_hash() not in cache:
+            if (state["shrink_calls"] >= SHRINK_BUDGET_CALLS
+                    or time.monotonic() - state["shrink_started"] > SHRINK_BUDGET_S):
+                return      # budget spent: treat unexplored candidates as passing, keep the best so far
+            state["shrink_calls"] += 1
+        example, seen = judged(scene)
+        if not shrinking and not seen:
+            record(example, phase="generated", name=f"example-{state['index']}")
+            state["index"] += 1
+            target(float(example.score), label="error")
+        if example.failing:
+            if state["failing"] is None:
+                state["shrink_started"] = time.monotonic()
+            state["failing"] = example
+            raise _Failed(example.reason)
+
+    phases = [Phase.explicit, Phase.reuse, Phase.generate, Phase.target]
+    if config.shrink:
+        phases.append(Phase.shrink)
+    test = settings(
+        max_examples=max(1, config.examples),
+        database=DirectoryBasedExampleDatabase(str(config.database)) if config.database else None,
+        deadline=None,
+        derandomize=False,
+        report_multiple_bugs=False,
+        print_blob=False,
+        phases=phases,
+        suppress_health_check=list(HealthCheck),
+    )(hypothesis_seed(config.seed)(given(feature.strategy(config.size))(prop)))
+    try:
+        test()
+    except _Failed:
+        pass
+    except HypothesisException:
+        pass    # e.g. a flaky backend: the failing example we hold is still the evidence
+    minimal = state["failing"]
+    if minimal is not None:
+        record(minimal, phase="minimal", name="minimal")
+    return minimal
