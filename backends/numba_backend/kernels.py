@@ -1,0 +1,596 @@
+"""The numba kernels of the software rasterizer: vertex stage, assembly + clipping + setup,
+binning and tiled rasterization.
+
+All arithmetic of the pipeline proper is float32 (as a GPU's shader cores) and integer
+(fixed-point window coordinates, edge functions). Every behaviour that the planted-bug
+variants change is a *runtime argument*, so one compiled kernel serves every variant.
+
+Codes used across the kernels (the backend module maps the Scene's strings to them):
+  topology  0 triangles, 1 strip, 2 fan
+  shading   0 unlit, 1 flat, 2 gouraud, 3 phong
+  cull      0 none, 1 back, 2 front
+  fill      0 top-left (correct), 1 bottom-right (planted bug)
+  depth kind 0 none, 1 d16, 2 d24, 3 d32f; depth mode 0 z, 1 w
+  depth func 0 never, 1 less, 2 equal, 3 lequal, 4 greater, 5 notequal, 6 gequal, 7 always
+  light row  [type (0 directional, 1 point), r, g, b, x, y, z, 0] in view space; for a
+             directional light xyz is already L = -normalize(direction_view)
+  material   [r, g, b, a, ka, kd, ks, shininess]
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+SUBPIXEL_BITS = 8
+SUBPIXEL = 1 << SUBPIXEL_BITS          # fixed-point units per sample step
+HALF = SUBPIXEL >> 1                   # a sample centre sits half a step in
+TILE = 8                               # tile side in samples
+NVAR = 10                              # varyings: rgba, normal xyz, view position xyz
+MAX_POLY = 16                          # 3 vertices + one per clip plane fits in 9
+
+
+# ---------------------------------------------------------------- shading helpers
+
+@njit(cache=True, inline="always")
+def normalize3(x, y, z):
+    """Unit vector in float32; a zero or non-finite vector gives (0, 0, 0), never NaN."""
+    m = abs(x)
+    if abs(y) > m:
+        m = abs(y)
+    if abs(z) > m:
+        m = abs(z)
+    if not (m > np.float32(0.0)) or not math.isfinite(m):
+        return np.float32(0.0), np.float32(0.0), np.float32(0.0)
+    x = x / m
+    y = y / m
+    z = z / m
+    ln = math.sqrt(x * x + y * y + z * z)
+    return x / ln, y / ln, z / ln
+
+
+@njit(cache=True, inline="always")
+def clamp01(v):
+    if v > np.float32(1.0):
+        return np.float32(1.0)
+    if v >= np.float32(0.0):
+        return v
+    return np.float32(0.0)           # negative or NaN
+
+
+@njit(cache=True)
+def shade(px, py, pz, nx, ny, nz, cr, cg, cb, ca, mat, lights):
+    """The spec's Phong model in view space, float32; N must be unit (or zero)."""
+    zero = np.float32(0.0)
+    two = np.float32(2.0)
+    vx, vy, vz = normalize3(-px, -py, -pz)
+    ka = mat[4]
+    kd = mat[5]
+    ks = mat[6]
+    h = mat[7]
+    r = cr * ka
+    g = cg * ka
+    b = cb * ka
+    for li in range(lights.shape[0]):
+        if lights[li, 0] == zero:
+            lx = lights[li, 4]
+            ly = lights[li, 5]
+            lz = lights[li, 6]
+        else:
+            lx, ly, lz = normalize3(lights[li, 4] - px, lights[li, 5] - py, lights[li, 6] - pz)
+        ndl = nx * lx + ny * ly + nz * lz
+        diff = ndl if ndl > zero else zero
+        s = zero
+        if ndl > zero:
+            rx = two * ndl * nx - lx
+            ry = two * ndl * ny - ly
+            rz = two * ndl * nz - lz
+            rv = rx * vx + ry * vy + rz * vz
+            if not (rv > zero):
+                rv = zero
+            s = math.pow(rv, h)      # powf(0, 0) = 1, as the spec asks
+        lr = lights[li, 1]
+        lg = lights[li, 2]
+        lb = lights[li, 3]
+        r += cr * lr * kd * diff + lr * ks * s
+        g += cg * lg * kd * diff + lg * ks * s
+        b += cb * lb * kd * diff + lb * ks * s
+    return clamp01(r), clamp01(g), clamp01(b), ca
+
+
+# ---------------------------------------------------------------- vertex stage
+
+@njit(cache=True)
+def vertex_stage(pos, nrm, col, wv, proj, nmat, mat, lights, shading, clip, var):
+    """Per vertex: p_clip = p · WV · P (float32 row vectors) and the varyings.
+
+    unlit: var = C;  flat/gouraud: var = lit colour at the vertex;  phong: var = C, the
+    view-space normal (not normalised) and the view-space position.
+    """
+    zero = np.float32(0.0)
+    one = np.float32(1.0)
+    pv = np.empty(4, np.float32)
+    for i in range(pos.shape[0]):
+        for j in range(4):
+            acc = zero
+            for k in range(4):
+                acc += pos[i, k] * wv[k, j]
+            pv[j] = acc
+        for j in range(4):
+            acc = zero
+            for k in range(4):
+                acc += pv[k] * proj[k, j]
+            clip[i, j] = acc
+        cr = mat[0] * col[i, 0]
+        cg = mat[1] * col[i, 1]
+        cb = mat[2] * col[i, 2]
+        ca = mat[3] * col[i, 3]
+        for k in range(NVAR):
+            var[i, k] = zero
+        if shading == 0:
+            var[i, 0] = cr
+            var[i, 1] = cg
+            var[i, 2] = cb
+            var[i, 3] = ca
+            continue
+        w = pv[3]
+        if w != zero and w != one:
+            px = pv[0] / w
+            py = pv[1] / w
+            pz = pv[2] / w
+        else:
+            px = pv[0]
+            py = pv[1]
+            pz = pv[2]
+        nx = nrm[i, 0] * nmat[0, 0] + nrm[i, 1] * nmat[1, 0] + nrm[i, 2] * nmat[2, 0]
+        ny = nrm[i, 0] * nmat[0, 1] + nrm[i, 1] * nmat[1, 1] + nrm[i, 2] * nmat[2, 1]
+        nz = nrm[i, 0] * nmat[0, 2] + nrm[i, 1] * nmat[1, 2] + nrm[i, 2] * nmat[2, 2]
+        if shading == 3:
+            var[i, 0] = cr
+            var[i, 1] = cg
+            var[i, 2] = cb
+            var[i, 3] = ca
+            var[i, 4] = nx
+            var[i, 5] = ny
+            var[i, 6] = nz
+            var[i, 7] = px
+            var[i, 8] = py
+            var[i, 9] = pz
+        else:
+            nx, ny, nz = normalize3(nx, ny, nz)
+            r, g, b, a = shade(px, py, pz, nx, ny, nz, cr, cg, cb, ca, mat, lights)
+            var[i, 0] = r
+            var[i, 1] = g
+            var[i, 2] = b
+            var[i, 3] = a
+
+
+# ---------------------------------------------------------------- assembly, clipping, setup
+
+@njit(cache=True, inline="always")
+def plane_dist(x, y, z, w, plane):
+    if plane == 0:
+        return z               # near: z >= 0
+    if plane == 1:
+        return w - z           # far: z <= w
+    if plane == 2:
+        return w + x
+    if plane == 3:
+        return w - x
+    if plane == 4:
+        return w + y
+    return w - y
+
+
+@njit(cache=True, inline="always")
+def outcode(clip, v):
+    x = clip[v, 0]
+    y = clip[v, 1]
+    z = clip[v, 2]
+    w = clip[v, 3]
+    code = 0
+    for p in range(6):
+        if plane_dist(x, y, z, w, p) < np.float32(0.0):
+            code |= 1 << p
+    return code
+
+
+@njit(cache=True)
+def assemble(seq, topology, clip, var, ws, hs, cull, fill):
+    """Primitive assembly, exact homogeneous clipping, viewport, 8-bit snapping and setup.
+
+    Returns per output triangle (T of them): edge coefficients A, B, C (int64, T×3) with
+    E_j(x, y) = A_j·x + B_j·y + C_j in fixed point (edge j is opposite vertex j, E_j > 0
+    inside), the inclusion threshold (0: E = 0 counts, 1: it does not), the doubled area,
+    the bounding box in samples [i0, i1, j0, j1], z_ndc, 1/w and varyings per vertex, the
+    provoking vertex's varyings (flat colour) and the sequence number of the source triangle.
+    """
+    zero = np.float32(0.0)
+    one = np.float32(1.0)
+    half = np.float32(0.5)
+    m = seq.shape[0]
+    if topology == 0:
+        ntri = m // 3
+    else:
+        ntri = m - 2 if m >= 3 else 0
+    tri = np.empty((ntri, 3), np.int64)
+    bound = np.zeros(ntri, np.int64)
+    total = 0
+    for t in range(ntri):
+        if topology == 0:
+            a = seq[3 * t]
+            b = seq[3 * t + 1]
+            c = seq[3 * t + 2]
+        elif topology == 1:
+            if t % 2 == 0:
+                a = seq[t]
+                b = seq[t + 1]
+            else:
+                a = seq[t + 1]
+                b = seq[t]
+            c = seq[t + 2]
+        else:
+            a = seq[0]
+            b = seq[t + 1]
+            c = seq[t + 2]
+        tri[t, 0] = a
+        tri[t, 1] = b
+        tri[t, 2] = c
+        finite = True
+        for v in (a, b, c):
+            for k in range(4):
+                if not math.isfinite(clip[v, k]):
+                    finite = False
+        if not finite:
+            continue                      # overflowed vertex stage: nothing drawable
+        ca = outcode(clip, a)
+        cb = outcode(clip, b)
+        cc = outcode(clip, c)
+        if ca & cb & cc:
+            continue                      # wholly outside one plane
+        bound[t] = 1 if (ca | cb | cc) == 0 else MAX_POLY - 2
+        total += bound[t]
+
+    nv = var.shape[1]
+    ea = np.empty((total, 3), np.int64)
+    eb = np.empty((total, 3), np.int64)
+    ec = np.empty((total, 3), np.int64)
+    eth = np.empty((total, 3), np.int64)
+    area = np.empty(total, np.int64)
+    bbox = np.empty((total, 4), np.int64)
+    tz = np.empty((total, 3), np.float32)
+    tiw = np.empty((total, 3), np.float32)
+    tvar = np.empty((total, 3, nv), np.float32)
+    tflat = np.empty((total, 4), np.float32)
+    tsrc = np.empty(total, np.int64)
+
+    nc = 4 + nv
+    poly = np.empty((2, MAX_POLY, nc), np.float32)
+    fx = np.empty(MAX_POLY, np.int64)
+    fy = np.empty(MAX_POLY, np.int64)
+    pz = np.empty(MAX_POLY, np.float32)
+    piw = np.empty(MAX_POLY, np.float32)
+    fws = np.float32(ws)
+    fhs = np.float32(hs)
+    lo_x = -1.0 - ws
+    hi_x = 2.0 * ws + 1.0
+    lo_y = -1.0 - hs
+    hi_y = 2.0 * hs + 1.0
+    out = 0
+    for t in range(ntri):
+        if bound[t] == 0:
+            continue
+        a = tri[t, 0]
+        b = tri[t, 1]
+        c = tri[t, 2]
+        # facing of the whole triangle: sign of det[x y w] (= NDC signed area where w > 0)
+        x0 = np.float64(clip[a, 0]); y0 = np.float64(clip[a, 1]); w0 = np.float64(clip[a, 3])
+        x1 = np.float64(clip[b, 0]); y1 = np.float64(clip[b, 1]); w1 = np.float64(clip[b, 3])
+        x2 = np.float64(clip[c, 0]); y2 = np.float64(clip[c, 1]); w2 = np.float64(clip[c, 3])
+        det = x0 * (y1 * w2 - y2 * w1) - y0 * (x1 * w2 - x2 * w1) + w0 * (x1 * y2 - x2 * y1)
+        if not (det != 0.0) or not math.isfinite(det):
+            continue                       # zero area (or edge-on through the eye)
+        front = det > 0.0                  # counter-clockwise in NDC, y up
+        if (cull == 1 and not front) or (cull == 2 and front):
+            continue
+        # load the polygon
+        src = 0
+        k = 0
+        for v in (a, b, c):
+            for q in range(4):
+                poly[0, k, q] = clip[v, q]
+            for q in range(nv):
+                poly[0, k, 4 + q] = var[v, q]
+            k += 1
+        n = 3
+        if bound[t] > 1:
+            codes = outcode(clip, a) | outcode(clip, b) | outcode(clip, c)
+            for plane in range(6):
+                if not (codes >> plane) & 1:
+                    continue
+                dst = 1 - src
+                nout = 0
+                for i in range(n):
+                    j = i + 1 if i + 1 < n else 0
+                    di = plane_dist(poly[src, i, 0], poly[src, i, 1], poly[src, i, 2], poly[src, i, 3], plane)
+                    dj = plane_dist(poly[src, j, 0], poly[src, j, 1], poly[src, j, 2], poly[src, j, 3], plane)
+                    if di >= zero:
+                        for q in range(nc):
+                            poly[dst, nout, q] = poly[src, i, q]
+                        nout += 1
+                    if (di > zero and dj < zero) or (di < zero and dj > zero):
+                        # always from the inside vertex: a shared edge clips identically
+                        if di > zero:
+                            vi = i
+                            vo = j
+                            din = di
+                            dout = dj
+                        else:
+                            vi = j
+                            vo = i
+                            din = dj
+                            dout = di
+                        s = din / (din - dout)
+                        for q in range(nc):
+                            pin = poly[src, vi, q]
+                            poly[dst, nout, q] = pin + s * (poly[src, vo, q] - pin)
+                        nout += 1
+                src = dst
+                n = nout
+                if n < 3:
+                    break
+            if n < 3:
+                continue
+        # project, viewport, snap
+        ok = True
+        for i in range(n):
+            w = poly[src, i, 3]
+            if not (w > zero) or not math.isfinite(w):
+                ok = False
+                break
+            xn = poly[src, i, 0] / w
+            yn = poly[src, i, 1] / w
+            zn = poly[src, i, 2] / w
+            xw = np.float64((xn + one) * half * fws)
+            yw = np.float64((one - yn) * half * fhs)
+            if not (math.isfinite(xw) and math.isfinite(yw) and math.isfinite(zn)):
+                ok = False
+                break
+            xw = min(max(xw, lo_x), hi_x)  # guard only: exact clipping keeps them in view
+            yw = min(max(yw, lo_y), hi_y)
+            fx[i] = np.int64(math.floor(xw * SUBPIXEL + 0.5))
+            fy[i] = np.int64(math.floor(yw * SUBPIXEL + 0.5))
+            pz[i] = zn
+            piw[i] = one / w
+        if not ok:
+            continue
+        # fan the polygon into triangles (0, i, i+1)
+        for i in range(1, n - 1):
+            vv0 = 0
+            vv1 = i
+            vv2 = i + 1
+            ar = (fx[vv1] - fx[vv0]) * (fy[vv2] - fy[vv0]) - (fx[vv2] - fx[vv0]) * (fy[vv1] - fy[vv0])
+            # window y points down: a front (CCW in NDC) triangle has ar < 0
+            if ar == 0 or (ar < 0) != front:
+                continue                   # degenerate after snapping
+            if ar < 0:
+                vv1, vv2 = vv2, vv1
+                ar = -ar
+            vs = (vv0, vv1, vv2)
+            xmin = min(fx[vv0], min(fx[vv1], fx[vv2]))
+            xmax = max(fx[vv0], max(fx[vv1], fx[vv2]))
+            ymin = min(fy[vv0], min(fy[vv1], fy[vv2]))
+            ymax = max(fy[vv0], max(fy[vv1], fy[vv2]))
+            i0 = (xmin - HALF + SUBPIXEL - 1) // SUBPIXEL
+            i1 = (xmax - HALF) // SUBPIXEL
+            j0 = (ymin - HALF + SUBPIXEL - 1) // SUBPIXEL
+            j1 = (ymax - HALF) // SUBPIXEL
+            i0 = max(i0, 0)
+            j0 = max(j0, 0)
+            i1 = min(i1, ws - 1)
+            j1 = min(j1, hs - 1)
+            if i0 > i1 or j0 > j1:
+                continue
+            for e in range(3):
+                va = vs[(e + 1) % 3]
+                vb = vs[(e + 2) % 3]
+                dx = fx[vb] - fx[va]
+                dy = fy[vb] - fy[va]
+                ea[out, e] = -dy
+                eb[out, e] = dx
+                ec[out, e] = dy * fx[va] - dx * fy[va]
+                top_left = dy < 0 or (dy == 0 and dx > 0)
+                if fill == 0:
+                    eth[out, e] = 0 if top_left else 1
+                else:
+                    eth[out, e] = 1 if top_left else 0
+                vk = vs[e]
+                tz[out, e] = pz[vk]
+                tiw[out, e] = piw[vk]
+                for q in range(nv):
+                    tvar[out, e, q] = poly[src, vk, 4 + q]
+            area[out] = ar
+            bbox[out, 0] = i0
+            bbox[out, 1] = i1
+            bbox[out, 2] = j0
+            bbox[out, 3] = j1
+            for q in range(4):
+                tflat[out, q] = var[c, q]   # provoking vertex: the last one
+            tsrc[out] = t
+            out += 1
+    return (ea[:out], eb[:out], ec[:out], eth[:out], area[:out], bbox[:out],
+            tz[:out], tiw[:out], tvar[:out], tflat[:out], tsrc[:out])
+
+
+# ---------------------------------------------------------------- binning
+
+@njit(cache=True)
+def bin_triangles(bbox, ntx, nty):
+    """Per tile, the triangles touching its rectangle, in submission order (CSR layout)."""
+    ntiles = ntx * nty
+    start = np.zeros(ntiles + 1, np.int64)
+    for t in range(bbox.shape[0]):
+        for ty in range(bbox[t, 2] // TILE, bbox[t, 3] // TILE + 1):
+            for tx in range(bbox[t, 0] // TILE, bbox[t, 1] // TILE + 1):
+                start[ty * ntx + tx + 1] += 1
+    for i in range(ntiles):
+        start[i + 1] += start[i]
+    fill = start[:ntiles].copy()
+    idx = np.empty(start[ntiles], np.int64)
+    for t in range(bbox.shape[0]):
+        for ty in range(bbox[t, 2] // TILE, bbox[t, 3] // TILE + 1):
+            for tx in range(bbox[t, 0] // TILE, bbox[t, 1] // TILE + 1):
+                tile = ty * ntx + tx
+                idx[fill[tile]] = t
+                fill[tile] += 1
+    return start, idx
+
+
+# ---------------------------------------------------------------- rasterization
+
+@njit(cache=True, inline="always")
+def depth_pass(func, incoming, stored):
+    if func == 1:
+        return incoming < stored
+    if func == 2:
+        return incoming == stored
+    if func == 3:
+        return incoming <= stored
+    if func == 4:
+        return incoming > stored
+    if func == 5:
+        return incoming != stored
+    if func == 6:
+        return incoming >= stored
+    if func == 7:
+        return True
+    return False
+
+
+@njit(cache=True, parallel=True)
+def rasterize(ws, hs, ea, eb, ec, eth, area, bbox, tz, tiw, tvar, tflat, tdraw,
+              start, idx, dint, dmat, lights, color, depth, color8,
+              depth_kind, depth_mode, w_near, w_far, affine, renorm):
+    """Tiles in parallel; inside a tile, triangles in submission order (API order per sample).
+
+    dint rows: [depth test (already false without a depth buffer), func, write, shading].
+    color holds the stored values (0..255 for rgba8, float for rgba32f); depth the stored
+    depth (the integer k for d16/d24, the float32 value for d32f).
+    """
+    zero = np.float32(0.0)
+    one = np.float32(1.0)
+    ntx = (ws + TILE - 1) // TILE
+    nty = (hs + TILE - 1) // TILE
+    if depth_kind == 1:
+        dscale = 65535.0
+    elif depth_kind == 2:
+        dscale = 16777215.0
+    else:
+        dscale = 1.0
+    wn = np.float32(w_near)
+    wrange = np.float32(w_far) - wn
+    c255 = np.float32(255.0)
+    chalf = np.float32(0.5)
+    for tile in prange(ntx * nty):
+        tx = tile % ntx
+        ty = tile // ntx
+        cval = np.empty(4, np.float32)
+        for k in range(start[tile], start[tile + 1]):
+            t = idx[k]
+            i0 = max(bbox[t, 0], tx * TILE)
+            i1 = min(bbox[t, 1], tx * TILE + TILE - 1)
+            j0 = max(bbox[t, 2], ty * TILE)
+            j1 = min(bbox[t, 3], ty * TILE + TILE - 1)
+            if i0 > i1 or j0 > j1:
+                continue
+            d = tdraw[t]
+            dtest = dint[d, 0]
+            dfunc = dint[d, 1]
+            dwrite = dint[d, 2]
+            shading = dint[d, 3]
+            mat = dmat[d]
+            a0 = ea[t, 0]; a1 = ea[t, 1]; a2 = ea[t, 2]
+            b0 = eb[t, 0]; b1 = eb[t, 1]; b2 = eb[t, 2]
+            th0 = eth[t, 0]; th1 = eth[t, 1]; th2 = eth[t, 2]
+            px = i0 * SUBPIXEL + HALF
+            py = j0 * SUBPIXEL + HALF
+            r0 = a0 * px + b0 * py + ec[t, 0]
+            r1 = a1 * px + b1 * py + ec[t, 1]
+            r2 = a2 * px + b2 * py + ec[t, 2]
+            sx0 = a0 * SUBPIXEL; sx1 = a1 * SUBPIXEL; sx2 = a2 * SUBPIXEL
+            sy0 = b0 * SUBPIXEL; sy1 = b1 * SUBPIXEL; sy2 = b2 * SUBPIXEL
+            inva = one / np.float32(area[t])
+            z0 = tz[t, 0]
+            dz1 = tz[t, 1] - z0
+            dz2 = tz[t, 2] - z0
+            iw0 = tiw[t, 0]; iw1 = tiw[t, 1]; iw2 = tiw[t, 2]
+            for j in range(j0, j1 + 1):
+                e0 = r0
+                e1 = r1
+                e2 = r2
+                for i in range(i0, i1 + 1):
+                    if e0 >= th0 and e1 >= th1 and e2 >= th2:
+                        l0 = np.float32(e0) * inva
+                        l1 = np.float32(e1) * inva
+                        l2 = np.float32(e2) * inva
+                        passed = True
+                        q = 0.0
+                        if depth_kind != 0:
+                            if depth_mode == 0:
+                                dv = z0 + l1 * dz1 + l2 * dz2
+                            else:
+                                sw = l0 * iw0 + l1 * iw1 + l2 * iw2
+                                dv = ((one / sw) - wn) / wrange
+                            dv = clamp01(dv)
+                            if depth_kind == 3:
+                                q = np.float64(dv)
+                            else:
+                                q = math.floor(np.float64(dv) * dscale + 0.5)
+                            if dtest != 0:
+                                passed = depth_pass(dfunc, q, depth[j, i])
+                        if passed:
+                            if dtest != 0 and dwrite != 0:
+                                depth[j, i] = q
+                            if shading == 1:
+                                for c in range(4):
+                                    cval[c] = tflat[t, c]
+                            else:
+                                if affine != 0:
+                                    q0 = l0
+                                    q1 = l1
+                                    q2 = l2
+                                else:
+                                    q0 = l0 * iw0
+                                    q1 = l1 * iw1
+                                    q2 = l2 * iw2
+                                rs = one / (q0 + q1 + q2)
+                                for c in range(4):
+                                    cval[c] = (q0 * tvar[t, 0, c] + q1 * tvar[t, 1, c] + q2 * tvar[t, 2, c]) * rs
+                                if shading == 3:
+                                    nx = (q0 * tvar[t, 0, 4] + q1 * tvar[t, 1, 4] + q2 * tvar[t, 2, 4]) * rs
+                                    ny = (q0 * tvar[t, 0, 5] + q1 * tvar[t, 1, 5] + q2 * tvar[t, 2, 5]) * rs
+                                    nz = (q0 * tvar[t, 0, 6] + q1 * tvar[t, 1, 6] + q2 * tvar[t, 2, 6]) * rs
+                                    ppx = (q0 * tvar[t, 0, 7] + q1 * tvar[t, 1, 7] + q2 * tvar[t, 2, 7]) * rs
+                                    ppy = (q0 * tvar[t, 0, 8] + q1 * tvar[t, 1, 8] + q2 * tvar[t, 2, 8]) * rs
+                                    ppz = (q0 * tvar[t, 0, 9] + q1 * tvar[t, 1, 9] + q2 * tvar[t, 2, 9]) * rs
+                                    if renorm != 0:
+                                        nx, ny, nz = normalize3(nx, ny, nz)
+                                    cr, cg, cb, ca = shade(ppx, ppy, ppz, nx, ny, nz,
+                                                           cval[0], cval[1], cval[2], cval[3],
+                                                           mat, lights)
+                                    cval[0] = cr
+                                    cval[1] = cg
+                                    cval[2] = cb
+                                    cval[3] = ca
+                            for c in range(4):
+                                v = clamp01(cval[c])
+                                if color8 != 0:
+                                    v = np.float32(math.floor(v * c255 + chalf))
+                                color[j, i, c] = v
+                    e0 += sx0
+                    e1 += sx1
+                    e2 += sx2
+                r0 += sy0
+                r1 += sy1
+                r2 += sy2

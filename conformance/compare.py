@@ -1,0 +1,416 @@
+"""The judge: an Expectation (the reference's promise) against a Frame (what a backend drew).
+
+DESIGN §6. A pixel is *bad* when no candidate value of the reference (the ideal, or for an
+ambiguous pixel any of its legitimate alternatives) lies within the reference's per-pixel
+tolerance, plus the tier's extra, on every channel. Two tiers:
+
+- strict: the reference's tolerance as given (+ `Policy.color_strict_extra`, normally 0) with no
+  bad pixel allowed → ``pass``;
+- relaxed: a wider tolerance (`Policy.color_relaxed_extra`: the quality warning tier, as dEQP
+  widens colour/LOD bits for texture filtering) and optionally a small allowed fraction of bad
+  pixels → ``warn``;
+- beyond that → ``fail``.
+
+Depth is judged the same way where the policy asks for it. SSIM is always reported and gates
+only where the policy names `ssim_min` (perceptual features). Every threshold below is a named
+constant with its reason; docs/policy.md lists them per feature.
+
+Nothing here raises on a bad frame: a wrong shape, a missing depth buffer or NaN colours are
+verdicts (``fail`` with a reason), because they are the renderer's fault, not the harness's.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+# ---------------------------------------------------------------- statuses
+
+STATUSES = ("pass", "warn", "fail")  # best to worst; the runner adds timeout/crash/... beyond
+
+
+def worst(*statuses: str) -> str:
+    """The worse of judge statuses (pass < warn < fail)."""
+    return max(statuses, key=STATUSES.index)
+
+
+# ---------------------------------------------------------------- thresholds, each with its reason
+
+# Colour, strict tier. The reference's tolerance already holds the format's quantisation step,
+# the backend's declared arithmetic error and the pixel's sensitivity to declared precision;
+# the strict tier adds nothing on top.
+STRICT_COLOR_EXTRA = 0.0
+
+# Colour, relaxed tier: as if the backend computed colour two bits coarser than it declares
+# (dropping two bits of an 8-bit channel moves a value by at most 3 steps). Differences this
+# small are a precision/quality issue, worth a warning, not a broken feature; every bug we plant
+# (wrong fill rule, affine interpolation, transposed matrix, wrong lighting term) moves pixels
+# by far more than 3/255 somewhere in the feature's directed cases.
+RELAXED_COLOR_EXTRA = 3.0 / 255.0
+
+# Lit features, relaxed tier: a float32 pow(R·V, h) with h up to 128 and float32 normal
+# renormalisation can drift by a few 8-bit steps where the highlight is steep, beyond what a
+# first-order sensitivity captures. Six steps (2.4%) is still far below any missing or
+# misplaced lighting term.
+RELAXED_LIGHTING_EXTRA = 6.0 / 255.0
+
+# Strict tier: no unambiguous bad pixel at all. Coverage bugs (fill rule, cracks, clipping)
+# show as a handful of pixels, so any allowance here would hide exactly what we look for.
+STRICT_BAD_FRACTION = 0.0
+
+# Relaxed tier, geometric features: none either. A pixel that is wrong even with the widened
+# tolerance is a wrong pixel, and geometry bugs are few-pixel bugs.
+RELAXED_BAD_FRACTION = 0.0
+
+# Relaxed tier, lit features: isolated pixels at the peak of a sharp highlight (see
+# RELAXED_LIGHTING_EXTRA) may exceed even the widened tolerance; one in a thousand pixels (4 of
+# a 64x64 image) is a warning. A wrong lighting model changes far more of a lit object.
+RELAXED_LIT_BAD_FRACTION = 0.001
+
+# Depth, strict tier: the reference's depth tolerance already holds the format's step and the
+# declared depth ulps.
+STRICT_DEPTH_EXTRA = 0.0
+
+# Depth, relaxed tier: one step of a 16-bit buffer. Depth arithmetic as coarse as the coarsest
+# format the lecture names is a quality warning, not a visibility bug (those change depth by far
+# more, or change colour).
+RELAXED_DEPTH_EXTRA = 1.0 / 65535.0
+
+# Comparison slack for colour: a float32 readback of k/255 differs from the float64 k/255 by
+# up to ~6e-8; 1e-6 absorbs that and is still 4000 times smaller than one 8-bit step.
+COLOR_EPSILON = 1e-6
+
+# Comparison slack for depth: half a float32 ulp at 1.0 (2^-25), the rounding of a depth value
+# read back through float32 (GL reads depth as f4). It is half a d24 step, so it can never
+# merge two d24 levels.
+DEPTH_EPSILON = 2.0 ** -25
+
+# SSIM, Wang et al. (2004) settings, as DESIGN §6 fixes them.
+SSIM_SIGMA = 1.5
+SSIM_K1 = 0.01
+SSIM_K2 = 0.03
+SSIM_DATA_RANGE = 1.0
+# The Gaussian window skimage uses with sigma 1.5 (truncate 3.5): 11 taps. Images with a side
+# shorter than this get the single-window (global statistics) form of the same formula.
+SSIM_WINDOW = 2 * int(3.5 * SSIM_SIGMA + 0.5) + 1
+
+# PSNR of identical images is infinite; reports and JSON need a number. 100 dB is beyond any
+# real difference of [0,1] images held in float32 (one float32 ulp everywhere is ~150 dB,
+# one 8-bit step everywhere is 48 dB) and reads as "identical".
+PSNR_IDENTICAL_DB = 100.0
+
+# Error given to a non-finite (NaN/inf) channel in the error map: the largest error a [0,1]
+# channel can have against a [0,1] reference, so metrics stay finite and JSON-serialisable.
+NONFINITE_ERROR = 1.0
+
+# score(): weight of one bad pixel against the worst error (in [0,1]), so that hypothesis'
+# target() prefers more bad pixels first and, among equals, the larger error.
+SCORE_BAD_PIXEL = 1.0
+SCORE_SHAPE_MISMATCH = 1e9  # worse than any frame of the right shape
+
+
+# ---------------------------------------------------------------- policy
+
+@dataclass(frozen=True)
+class Policy:
+    """How one feature is judged. Defaults are the geometric-feature policy.
+
+    check_color, check_depth: which buffers gate the status (metrics are always reported).
+    color_strict_extra, color_relaxed_extra: absolute colour tolerance added to the
+        reference's per-pixel tolerance in the strict and relaxed tiers.
+    strict_bad_fraction, relaxed_bad_fraction: fraction of pixels allowed to be bad in each
+        tier (strict is 0: any unambiguous bad pixel leaves the strict tier).
+    ssim_min: SSIM below this fails the example; None for non-perceptual features.
+    depth_strict_extra, depth_relaxed_extra, depth_relaxed_bad_fraction: the same for depth.
+    reasons: why this policy, in a sentence, for docs and reports.
+    """
+    check_color: bool = True
+    check_depth: bool = False
+    color_strict_extra: float = STRICT_COLOR_EXTRA
+    color_relaxed_extra: float = RELAXED_COLOR_EXTRA
+    strict_bad_fraction: float = STRICT_BAD_FRACTION
+    relaxed_bad_fraction: float = RELAXED_BAD_FRACTION
+    ssim_min: float | None = None
+    depth_strict_extra: float = STRICT_DEPTH_EXTRA
+    depth_relaxed_extra: float = RELAXED_DEPTH_EXTRA
+    depth_relaxed_bad_fraction: float = RELAXED_BAD_FRACTION
+    reasons: str = ""
+
+    def __post_init__(self):
+        for name in ("color_strict_extra", "color_relaxed_extra", "depth_strict_extra",
+                     "depth_relaxed_extra"):
+            if not getattr(self, name) >= 0:
+                raise ValueError(f"Policy.{name} must be >= 0")
+        if self.color_relaxed_extra < self.color_strict_extra:
+            raise ValueError("Policy.color_relaxed_extra must be >= color_strict_extra")
+        if self.depth_relaxed_extra < self.depth_strict_extra:
+            raise ValueError("Policy.depth_relaxed_extra must be >= depth_strict_extra")
+        for name in ("strict_bad_fraction", "relaxed_bad_fraction", "depth_relaxed_bad_fraction"):
+            if not 0 <= getattr(self, name) <= 1:
+                raise ValueError(f"Policy.{name} must lie in [0, 1]")
+        if self.relaxed_bad_fraction < self.strict_bad_fraction:
+            raise ValueError("Policy.relaxed_bad_fraction must be >= strict_bad_fraction")
+        if self.ssim_min is not None and not -1 <= self.ssim_min <= 1:
+            raise ValueError("Policy.ssim_min must lie in [-1, 1] or be None")
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+# ---------------------------------------------------------------- verdict
+
+@dataclass
+class Verdict:
+    """The judge's answer for one example.
+
+    status: 'pass' | 'warn' | 'fail'.
+    metrics: plain floats/ints (JSON-serialisable): bad_pixels, bad_fraction,
+        relaxed_bad_pixels, ssim, psnr, max_abs, mean_abs, ambiguous_fraction, ... and
+        depth_bad_pixels, depth_max_abs, ... when depth is checked.
+    reason: one line for people.
+    bad_mask: (H, W) bool, pixels bad in the strict tier (colour, or depth when checked).
+    error_map: (H, W) float, the largest channel error against the nearest candidate.
+    depth_error_map: (H, W) float |depth - nearest depth candidate|, or None.
+    """
+    status: str
+    metrics: dict
+    reason: str
+    bad_mask: np.ndarray
+    error_map: np.ndarray
+    depth_error_map: np.ndarray | None = None
+
+    def to_dict(self) -> dict:
+        return {"status": self.status, "reason": self.reason, "metrics": dict(self.metrics)}
+
+
+def score(verdict: Verdict) -> float:
+    """How bad a verdict is, for hypothesis.target(): larger = worse, always finite."""
+    m = verdict.metrics
+    if m.get("shape_mismatch"):
+        return SCORE_SHAPE_MISMATCH
+    value = (SCORE_BAD_PIXEL * (m.get("bad_pixels", 0) + m.get("relaxed_bad_pixels", 0)
+                                + m.get("depth_bad_pixels", 0))
+             + m.get("max_abs", 0.0) + m.get("depth_max_abs", 0.0))
+    return float(value) if math.isfinite(value) else SCORE_SHAPE_MISMATCH
+
+
+# ---------------------------------------------------------------- the judge
+
+def judge(expectation, frame, policy: Policy | None = None) -> Verdict:
+    """Judge `frame` (backends.base.Frame) against `expectation` (reference Expectation)."""
+    policy = policy or Policy()
+    ideal = np.asarray(expectation.color, dtype=np.float64)
+    if ideal.ndim != 3 or ideal.shape[-1] != 4:
+        raise ValueError(f"expectation.color must be (H, W, 4), got {ideal.shape}")  # harness bug
+    h, w = ideal.shape[:2]
+    got = np.asarray(frame.color)
+    if got.shape != ideal.shape:
+        return _mismatch(h, w, f"colour shape {tuple(got.shape)} != expected {tuple(ideal.shape)}")
+    got = got.astype(np.float64)
+
+    cands = _candidates(expectation.color_candidates, ideal, (h, w, 4), "color_candidates")
+    tol = _tolerance(expectation.color_tolerance, (h, w, 4))
+    ambiguous = (np.zeros((h, w), bool) if expectation.ambiguous is None
+                 else np.broadcast_to(np.asarray(expectation.ambiguous, bool), (h, w)))
+
+    finite = np.isfinite(got)
+    nonfinite_px = ~finite.all(axis=-1)
+    diff = np.abs(got[None] - cands)                                     # (K, H, W, 4)
+    diff = np.where(finite[None], diff, np.inf)
+    excess = (diff - tol[None]).max(axis=-1).min(axis=0)                 # (H, W) over the tolerance
+    err_per_cand = diff.max(axis=-1)                                     # (K, H, W)
+    error_map = err_per_cand.min(axis=0)
+    error_map = np.where(np.isfinite(error_map), error_map, NONFINITE_ERROR)
+
+    strict_bad = ~(excess <= policy.color_strict_extra + COLOR_EPSILON)
+    relaxed_bad = ~(excess <= policy.color_relaxed_extra + COLOR_EPSILON)
+    n = h * w
+    metrics = {
+        "pixels": n,
+        "bad_pixels": int(strict_bad.sum()),
+        "bad_fraction": float(strict_bad.sum() / n),
+        "relaxed_bad_pixels": int(relaxed_bad.sum()),
+        "relaxed_bad_fraction": float(relaxed_bad.sum() / n),
+        "nonfinite_pixels": int(nonfinite_px.sum()),
+        "ambiguous_fraction": float(ambiguous.sum() / n),
+        "max_abs": float(error_map.max()),
+        "mean_abs": float(error_map.mean()),
+    }
+    clean = np.where(finite, got, 0.0)
+    metrics["ssim"] = ssim(ideal[..., :3], clean[..., :3])
+    metrics["psnr"] = psnr(ideal[..., :3], clean[..., :3])
+
+    statuses, reasons = [], []
+    bad_mask = strict_bad.copy()
+    if policy.check_color:
+        status = _tier(strict_bad, relaxed_bad, policy.strict_bad_fraction, policy.relaxed_bad_fraction)
+        statuses.append(status)
+        if status != "pass":
+            reasons.append(_describe("", strict_bad, relaxed_bad, error_map, status,
+                                     policy.color_relaxed_extra, fmt="{:.3g}"))
+        if policy.ssim_min is not None and metrics["ssim"] < policy.ssim_min:
+            statuses.append("fail")
+            reasons.append(f"SSIM {metrics['ssim']:.4f} < {policy.ssim_min}")
+    else:
+        bad_mask[:] = False
+
+    depth_error_map = None
+    if policy.check_depth and expectation.depth is not None:
+        if frame.depth is None:
+            statuses.append("fail")
+            reasons.append("no depth buffer read back, but the feature checks depth")
+            metrics.update(depth_bad_pixels=n, depth_bad_fraction=1.0, depth_relaxed_bad_pixels=n,
+                           depth_max_abs=1.0, depth_mean_abs=1.0)
+            bad_mask[:] = True
+        else:
+            d = _judge_depth(expectation, np.asarray(frame.depth), (h, w), policy)
+            if d is None:
+                statuses.append("fail")
+                reasons.append(f"depth shape {tuple(np.shape(frame.depth))} != expected {(h, w)}")
+                metrics.update(depth_bad_pixels=n, depth_bad_fraction=1.0, depth_relaxed_bad_pixels=n,
+                               depth_max_abs=1.0, depth_mean_abs=1.0)
+                bad_mask[:] = True
+            else:
+                d_strict, d_relaxed, depth_error_map = d
+                metrics.update(
+                    depth_bad_pixels=int(d_strict.sum()),
+                    depth_bad_fraction=float(d_strict.sum() / n),
+                    depth_relaxed_bad_pixels=int(d_relaxed.sum()),
+                    depth_max_abs=float(depth_error_map.max()),
+                    depth_mean_abs=float(depth_error_map.mean()),
+                )
+                status = _tier(d_strict, d_relaxed, 0.0, policy.depth_relaxed_bad_fraction)
+                statuses.append(status)
+                if status != "pass":
+                    reasons.append(_describe("depth: ", d_strict, d_relaxed, depth_error_map, status,
+                                             policy.depth_relaxed_extra, fmt="{:.3g}"))
+                bad_mask |= d_strict
+
+    status = worst("pass", *statuses)
+    if status == "pass":
+        reason = f"ok: max Δ={metrics['max_abs']:.3g}, SSIM {metrics['ssim']:.4f}"
+        if "depth_max_abs" in metrics:
+            reason += f", depth max Δ={metrics['depth_max_abs']:.3g}"
+    else:
+        reason = "; ".join(reasons)
+    return Verdict(status=status, metrics=metrics, reason=reason, bad_mask=bad_mask,
+                   error_map=error_map, depth_error_map=depth_error_map)
+
+
+def _judge_depth(expectation, got, hw, policy):
+    if got.shape != hw:
+        return None
+    ideal = np.asarray(expectation.depth, dtype=np.float64)
+    cands = expectation.depth_candidates
+    cands = ideal[None] if cands is None else np.asarray(cands, dtype=np.float64)
+    if cands.ndim == 2:
+        cands = cands[None]
+    tol = (np.zeros(hw) if expectation.depth_tolerance is None
+           else np.broadcast_to(np.asarray(expectation.depth_tolerance, np.float64), hw))
+    got = got.astype(np.float64)
+    diff = np.abs(got[None] - cands)
+    diff = np.where(np.isfinite(got)[None], diff, np.inf)
+    excess = (diff - tol[None]).min(axis=0)
+    err = diff.min(axis=0)
+    err = np.where(np.isfinite(err), err, NONFINITE_ERROR)
+    strict = ~(excess <= policy.depth_strict_extra + DEPTH_EPSILON)
+    relaxed = ~(excess <= policy.depth_relaxed_extra + DEPTH_EPSILON)
+    return strict, relaxed, err
+
+
+def _candidates(cands, ideal, shape, name):
+    if cands is None:
+        return ideal[None]
+    cands = np.asarray(cands, dtype=np.float64)
+    if cands.shape == shape:
+        cands = cands[None]
+    if cands.ndim != 4 or cands.shape[1:] != shape:
+        raise ValueError(f"expectation.{name} must be (K, {shape[0]}, {shape[1]}, 4), got {cands.shape}")
+    return cands
+
+
+def _tolerance(tol, shape):
+    if tol is None:
+        return np.zeros(shape)
+    return np.broadcast_to(np.asarray(tol, dtype=np.float64), shape)
+
+
+def _tier(strict_bad, relaxed_bad, strict_fraction, relaxed_fraction):
+    n = strict_bad.size
+    if strict_bad.sum() <= math.floor(strict_fraction * n):
+        return "pass"
+    if relaxed_bad.sum() <= math.floor(relaxed_fraction * n):
+        return "warn"
+    return "fail"
+
+
+def _describe(prefix, strict_bad, relaxed_bad, error_map, status, relaxed_extra, fmt):
+    n = strict_bad.size
+    nb = int(strict_bad.sum())
+    masked = np.where(strict_bad, error_map, -1.0)
+    row, col = np.unravel_index(int(np.argmax(masked)), masked.shape)
+    worst_err = fmt.format(float(error_map[row, col]))
+    text = f"{prefix}{nb} bad pixel{'s' if nb != 1 else ''} ({100 * nb / n:.2f}%), worst Δ={worst_err} at ({col},{row})"
+    if status == "warn":
+        text += f", within the relaxed tier (+{relaxed_extra:.3g})"
+    else:
+        nr = int(relaxed_bad.sum())
+        text += f", {nr} beyond the relaxed tier (+{relaxed_extra:.3g})"
+    return text
+
+
+def _mismatch(h, w, text):
+    n = h * w
+    metrics = {
+        "pixels": n, "bad_pixels": n, "bad_fraction": 1.0, "relaxed_bad_pixels": n,
+        "relaxed_bad_fraction": 1.0, "nonfinite_pixels": 0, "ambiguous_fraction": 0.0,
+        "max_abs": NONFINITE_ERROR, "mean_abs": NONFINITE_ERROR, "ssim": 0.0, "psnr": 0.0,
+        "shape_mismatch": True,
+    }
+    return Verdict(status="fail", metrics=metrics, reason=text, bad_mask=np.ones((h, w), bool),
+                   error_map=np.full((h, w), NONFINITE_ERROR))
+
+
+# ---------------------------------------------------------------- image metrics
+
+def ssim(a: np.ndarray, b: np.ndarray) -> float:
+    """Mean SSIM of two (H, W, C) images in [0, 1], Wang et al. settings, channels averaged.
+
+    Images with a side shorter than the 11-tap Gaussian window use the same formula once over
+    the whole image (global means, variances, covariance); identical images give 1.0.
+    """
+    a = np.asarray(a, np.float64)
+    b = np.asarray(b, np.float64)
+    if a.ndim == 2:
+        a, b = a[..., None], b[..., None]
+    if np.array_equal(a, b):
+        return 1.0
+    if min(a.shape[0], a.shape[1]) >= SSIM_WINDOW:
+        from skimage.metrics import structural_similarity
+        value = structural_similarity(a, b, gaussian_weights=True, sigma=SSIM_SIGMA,
+                                      use_sample_covariance=False, data_range=SSIM_DATA_RANGE,
+                                      channel_axis=-1, K1=SSIM_K1, K2=SSIM_K2)
+        return float(value)
+    return _global_ssim(a, b)
+
+
+def _global_ssim(a, b):
+    c1 = (SSIM_K1 * SSIM_DATA_RANGE) ** 2
+    c2 = (SSIM_K2 * SSIM_DATA_RANGE) ** 2
+    values = []
+    for ch in range(a.shape[-1]):
+        x, y = a[..., ch].ravel(), b[..., ch].ravel()
+        mx, my = x.mean(), y.mean()
+        vx, vy = x.var(), y.var()
+        cxy = ((x - mx) * (y - my)).mean()
+        values.append(((2 * mx * my + c1) * (2 * cxy + c2)) / ((mx * mx + my * my + c1) * (vx + vy + c2)))
+    return float(np.mean(values))
+
+
+def psnr(a: np.ndarray, b: np.ndarray) -> float:
+    """PSNR in dB for data range 1, capped at PSNR_IDENTICAL_DB."""
+    mse = float(np.mean((np.asarray(a, np.float64) - np.asarray(b, np.float64)) ** 2))
+    if mse <= 0:
+        return PSNR_IDENTICAL_DB
+    return float(min(PSNR_IDENTICAL_DB, 10.0 * math.log10(SSIM_DATA_RANGE ** 2 / mse)))

@@ -1,0 +1,91 @@
+"""The command line end to end: run → files → replay; bad input → one line and exit code 2."""
+import json
+import subprocess
+import sys
+
+import pytest
+
+from tests.conftest import load_summary, rows_by_feature, run_cli
+
+
+@pytest.fixture(scope="module")
+def numba_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("cli") / "run"
+    code = run_cli("run", "--backend", "numba", "--features", "mesh.*,depth.test", "--examples", 5,
+                   "--seed", 3, "--size", 32, "--out", out, "--quiet")
+    return code, out
+
+
+def test_run_writes_results_and_summary(numba_run):
+    code, out = numba_run
+    assert code == 0
+    summary = load_summary(out)
+    rows = rows_by_feature(summary)
+    assert set(rows) == {(f, "numba", "numba") for f in ("mesh.triangles", "mesh.strip", "mesh.fan", "depth.test")}
+    for row in rows.values():
+        assert row["status"] == "pass" and row["examples"] >= 5
+        assert 0.9 < row["worst"]["ssim"] <= 1.0
+    records = [json.loads(line) for line in (out / "results.jsonl").read_text().splitlines()]
+    assert len(records) == sum(r["examples"] for r in rows.values())
+    assert {r["phase"] for r in records} >= {"directed", "generated"}
+    for r in records:
+        assert (out / r["artefacts"]["scene"]).exists()
+    run = json.loads((out / "run.json").read_text())
+    assert run["seed"] == 3 and run["columns"][0]["precision"]["subpixel_bits"] == 8
+
+
+def test_replay_reproduces_recorded_verdict(numba_run, capsys):
+    _, out = numba_run
+    record = json.loads((out / "results.jsonl").read_text().splitlines()[0])
+    scene_path = out / record["artefacts"]["scene"]
+    assert run_cli("replay", scene_path, "--backend", "numba") == 0
+    text = capsys.readouterr().out
+    assert f"{record['feature']} on numba/numba: {record['status']} (recorded: {record['status']})" in text
+
+
+def test_same_seed_same_scenes(numba_run, tmp_path):
+    _, out = numba_run
+    again = tmp_path / "again"
+    assert run_cli("run", "--backend", "numba", "--features", "mesh.*,depth.test", "--examples", 5,
+                   "--seed", 3, "--size", 32, "--out", again, "--quiet") == 0
+    hashes = lambda d: [json.loads(l)["scene_hash"] for l in (d / "results.jsonl").read_text().splitlines()]
+    assert hashes(out) == hashes(again)
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["run", "--features", "nope.*"], "--features: 'nope.*' matches no feature or family"),
+    (["run", "--backend", "nosuch"], "unknown backend 'nosuch'"),
+    (["run", "--backend", "no.such.module:Thing"], "cannot import 'no.such.module'"),
+    (["run", "--examples", "-3"], "must be >= 0"),
+    (["replay", "/nonexistent/scene.json"], "/nonexistent/scene.json: cannot read"),
+])
+def test_bad_usage_is_one_line_exit_2(argv, message, capsys, tmp_path):
+    if argv[0] == "run":
+        argv = argv + ["--out", str(tmp_path / "o")]
+    assert run_cli(*argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert message in err and len(err.splitlines()) == 1
+    assert not (tmp_path / "o" / "summary.json").exists()
+
+
+def test_malformed_scene_names_the_field(tmp_path, capsys):
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps({"passes": [{"draws": [{"mesh": {
+        "positions": [[0, 0, 0.5], [1, 0, 0.5], [0, 1, 0.5]], "indices": [0, 1, 9]}}]}], "meta": {"feature": "mesh.triangles"}}))
+    assert run_cli("replay", bad, "--backend", "numba") == 2
+    err = capsys.readouterr().err.strip()
+    assert err == f"conformance: error: {bad}: passes[0].draws[0].mesh.indices: index 9 at position 2 out of range for 3 vertices"
+
+
+def test_list_shows_sections_and_support(capsys):
+    assert run_cli("list") == 0
+    text = capsys.readouterr().out
+    assert "projection.perspective" in text and "Projection" in text
+    line = next(l for l in text.splitlines() if l.startswith("shade.phong"))
+    assert "yes" in line
+
+
+def test_console_script_entry_point():
+    done = subprocess.run([sys.executable, "-m", "conformance", "run", "--features", "bogus"],
+                          capture_output=True, text=True)
+    assert done.returncode == 2 and "bogus" in done.stderr
