@@ -29,7 +29,8 @@ def describe_all() -> list:
                 continue
             finally:
                 worker.close()
+            detected = hello.describe.get("driver", driver or name)
             entries.append({"backend": hello.name, "available": True, **hello.describe,
-                            "driver": hello.describe.get("driver", driver or name),
+                            "driver": f"auto → {detected}" if driver == "auto" else detected,
                             "precision": hello.precision, "capabilities": sorted(hello.capabilities)})
     return entries

@@ -59,6 +59,7 @@ ATTACHMENTS = {
 }
 DEPTH_BITS = {"d16": 16, "d24": 24, "d32f": 32}
 PROGRAM_CACHE_SIZE = 32
+_CONTEXTS_MADE = 0   # EGL contexts created in this process (GALLIUM_DRIVER is read at the first)
 
 
 def short_driver_name(renderer: str, vendor: str = "") -> str:
@@ -85,10 +86,26 @@ def _mat_bytes(m) -> bytes:
 
 class ModernglBackend:
     name = "moderngl"
+    CAPABILITIES = CAPABILITIES             # declared without a context, for `conformance list`
+    DRIVERS = ("llvmpipe", "softpipe", "auto")  # probed by `conformance backends`; auto = what EGL picks
 
-    def __init__(self, driver: str = "auto"):
+    def __init__(self, driver: str = "auto", clip_control: str = "auto", y_flip: str = "shader"):
+        """driver: 'auto' or a Mesa gallium driver name.
+        clip_control: 'auto' (glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE) where the driver has
+            it) or 'remap' (always emulate 0 <= z <= w in the vertex shader).
+        y_flip: 'shader' (negate clip y, glFrontFace(GL_CW), read rows as stored) or 'readback'
+            (GL's own orientation, rows flipped after glReadPixels). Same image except for
+            samples exactly on an edge, where the driver's tie-break rule acts in a mirrored frame.
+        """
         if not isinstance(driver, str) or not driver:
             raise BackendUnavailable(f"moderngl: driver must be a name such as 'llvmpipe', got {driver!r}")
+        if clip_control not in ("auto", "remap"):
+            raise BackendUnavailable(f"moderngl: clip_control must be 'auto' or 'remap', got {clip_control!r}")
+        self._clip_control_option = clip_control
+        if y_flip not in ("shader", "readback"):
+            raise BackendUnavailable(f"moderngl: y_flip must be 'shader' or 'readback', got {y_flip!r}")
+        self.y_flip = y_flip
+        self._front_face = "cw" if y_flip == "shader" else "ccw"
         self.requested_driver = driver
         if driver != "auto":
             # Must happen before the first EGL display is opened in this process.
@@ -114,25 +131,29 @@ class ModernglBackend:
         self.version = str(info.get("GL_VERSION", ""))
         self.vendor = str(info.get("GL_VENDOR", ""))
         detected = short_driver_name(self.renderer, self.vendor)
+        global _CONTEXTS_MADE
+        _CONTEXTS_MADE += 1
         if driver != "auto" and driver.lower() not in self.renderer.lower():
             self.ctx.release()
-            raise BackendUnavailable(
-                f"moderngl: asked for driver {driver!r} but EGL gave {self.renderer!r} "
-                f"(is Mesa's {driver} built? {INSTALL_HINT})")
+            self.ctx = None
+            why = ("Mesa reads GALLIUM_DRIVER once per process and an earlier context exists here: "
+                   "create each driver's backend in its own process" if _CONTEXTS_MADE > 1
+                   else f"is Mesa's {driver} built? {INSTALL_HINT}")
+            raise BackendUnavailable(f"moderngl: asked for driver {driver!r} but EGL gave {self.renderer!r} ({why})")
         self.driver = driver if driver != "auto" else detected
-        self._default_fbo = self.ctx.fbo
+        self._default_fbo = self.ctx.detect_framebuffer()   # framebuffer 0, bound between scenes
         self.subpixel_bits = int(info.get("GL_SUBPIXEL_BITS") or rawgl.get_integer(rawgl.GL_SUBPIXEL_BITS))
         self.max_samples = int(self.ctx.max_samples)
         try:
             self.max_anisotropy = float(self.ctx.max_anisotropy)
         except Exception:
             self.max_anisotropy = None
-        self.clip_control = self._probe_clip_control()
-        self.formats = self._probe_formats()
         self._programs: OrderedDict = OrderedDict()
         self._compiled = 0
         self._live: list = []          # per-scene moderngl objects, released at scene end
         self._live_rb: list = []       # per-scene raw renderbuffers
+        self.clip_control = self._probe_clip_control()
+        self.formats = self._probe_formats()
         rawgl.drain_errors()
 
     # ------------------------------------------------------------ identity
@@ -140,7 +161,9 @@ class ModernglBackend:
     def describe(self) -> dict:
         return {"driver": self.driver, "renderer": self.renderer, "version": self.version,
                 "vendor": self.vendor, "mesa": mesa_version(self.version),
-                "clip_control": "glClipControl" if self.clip_control else "remap z' = 2z - w"}
+                "clip_control": "glClipControl" if self.clip_control else "remap z' = 2z - w",
+                "y_flip": self.y_flip, "max_samples": self.max_samples,
+                "max_anisotropy": self.max_anisotropy}
 
     def capabilities(self) -> frozenset:
         return CAPABILITIES
@@ -150,10 +173,11 @@ class ModernglBackend:
             subpixel_bits=self.subpixel_bits,
             vertex_mantissa_bits=24,            # float32 vertex stage
             color_bits=8,
-            # float32 GLSL (lighting, pow, perspective-correct interpolation) then RGBA8
-            # rounding: a value near k + 1/2 may round either way -> one step, plus one for
-            # the approximations drivers use for pow/normalize.
-            shading_ulps=1.5,
+            # float32 GLSL (lighting, pow, perspective-correct interpolation) before RGBA8
+            # rounding: a value within float32 error of k + 1/2 may round either way, one step.
+            # Measured: llvmpipe and softpipe match a float64 Phong evaluation exactly after
+            # rounding on thousands of pixels (docs/backends.md).
+            shading_ulps=1.0,
             # one step for float32 interpolation of z, and one more on drivers without
             # glClipControl, whose 2z - w remap rounds once more.
             depth_ulps=2.0 if self.clip_control else 3.0,
@@ -181,9 +205,9 @@ class ModernglBackend:
     # ------------------------------------------------------------ probes
 
     def _probe_clip_control(self) -> bool:
-        if self.ctx.version_code < 450 and "GL_ARB_clip_control" not in self.ctx.extensions:
-            return False
-        if not rawgl.has("glClipControl"):
+        self._clip_ext = ((self.ctx.version_code >= 450 or "GL_ARB_clip_control" in self.ctx.extensions)
+                          and rawgl.has("glClipControl"))
+        if not self._clip_ext or self._clip_control_option == "remap":
             return False
         rawgl.drain_errors()
         rawgl.glClipControl(rawgl.GL_LOWER_LEFT, rawgl.GL_ZERO_TO_ONE)
@@ -195,7 +219,7 @@ class ModernglBackend:
         result = {}
         for key in ATTACHMENTS:
             try:
-                fbo = self._make_framebuffer(4, 4, "rgba8", *key)
+                self._make_framebuffer(4, 4, "rgba8", *key)
                 result[key] = True
             except Unsupported:
                 result[key] = False
@@ -289,6 +313,8 @@ class ModernglBackend:
         rawgl.glDepthRange(0.0, 1.0)
         if self.clip_control:
             rawgl.glClipControl(rawgl.GL_LOWER_LEFT, rawgl.GL_ZERO_TO_ONE)
+        elif self._clip_ext:
+            rawgl.glClipControl(rawgl.GL_LOWER_LEFT, rawgl.GL_NEGATIVE_ONE_TO_ONE)  # GL's default
         rawgl.drain_errors()
 
     def _clear(self, target, names, has_depth, has_stencil) -> None:
@@ -375,7 +401,8 @@ class ModernglBackend:
         key = glsl.ProgramKey(shading=draw.shading,
                               lights=tuple(l[0] for l in lights) if lit else (),
                               depth_mode=target.depth_mode,
-                              remap_z=not self.clip_control)
+                              remap_z=not self.clip_control,
+                              flip_y=self.y_flip == "shader")
         prog = self._program(key)
 
         # World matrix W = model . N_leaf ... N_root, then W . view, in float64 on the CPU.
@@ -383,12 +410,12 @@ class ModernglBackend:
         for m in scene.node_matrices(draw):
             world = world @ np.asarray(m, dtype=np.float64)
         modelview = world @ np.asarray(p.view, dtype=np.float64)
-        prog["u_modelview"].write(_mat_bytes(modelview))
-        prog["u_projection"].write(_mat_bytes(p.projection))
+        _set(prog, "u_modelview", _mat_bytes(modelview))
+        _set(prog, "u_projection", _mat_bytes(p.projection))
         _set(prog, "u_material_color", draw.material.color)
         if lit:
             normal_matrix = np.linalg.inv(modelview[:3, :3]).T
-            prog["u_normal_matrix"].write(_mat_bytes(normal_matrix))
+            _set(prog, "u_normal_matrix", _mat_bytes(normal_matrix))
             for name, value in (("u_ka", draw.material.ka), ("u_kd", draw.material.kd),
                                 ("u_ks", draw.material.ks), ("u_shininess", draw.material.shininess)):
                 _set(prog, name, value)
@@ -423,7 +450,7 @@ class ModernglBackend:
             flags |= mgl.CULL_FACE
             ctx.cull_face = state.cull
         ctx.enable_only(flags)
-        ctx.front_face = "ccw"
+        ctx.front_face = self._front_face   # CCW in NDC is front; 'cw' when y is mirrored
         if has_depth and state.depth_test:
             ctx.depth_func = DEPTH_FUNC[state.depth_func]
             rawgl.glDepthMask(1 if state.depth_write else 0)
@@ -433,34 +460,35 @@ class ModernglBackend:
         vao.render(mode=mode, vertices=count)
 
     def _read(self, fbo, target, width, height, has_depth, has_stencil):
+        rows = slice(None, None, -1) if self.y_flip == "readback" else slice(None)
         if target.color_format == "rgba8":
             raw = np.frombuffer(fbo.read(components=4, dtype="f1"), dtype=np.uint8)
             color = raw.reshape(height, width, 4).astype(np.float32) / np.float32(255.0)
         else:
             raw = np.frombuffer(fbo.read(components=4, dtype="f4"), dtype=np.float32)
             color = raw.reshape(height, width, 4).copy()
-        color = np.ascontiguousarray(color[::-1])
+        color = np.ascontiguousarray(color[rows])
         depth = stencil = None
         if has_depth:
             fmt = target.depth_format
             if fmt == "d32f":
-                d = np.frombuffer(fbo.read(attachment=-1, dtype="f4"), dtype=np.float32).astype(np.float64)
+                d = np.frombuffer(fbo.read(attachment=-1, components=1, dtype="f4"), dtype=np.float32).astype(np.float64)
             elif fmt == "d16":
                 # GL_UNSIGNED_SHORT returns the stored 16-bit value itself.
-                u = np.frombuffer(fbo.read(attachment=-1, dtype="u2"), dtype=np.uint16).astype(np.float64)
+                u = np.frombuffer(fbo.read(attachment=-1, components=1, dtype="u2"), dtype=np.uint16).astype(np.float64)
                 d = u / 65535.0
             else:
                 # GL_UNSIGNED_INT scales k / (2^24-1) to 32 bits; recover k exactly (float32
                 # read-back would round 24-bit values).
-                u = np.frombuffer(fbo.read(attachment=-1, dtype="u4"), dtype=np.uint32).astype(np.float64)
+                u = np.frombuffer(fbo.read(attachment=-1, components=1, dtype="u4"), dtype=np.uint32).astype(np.float64)
                 kk = np.rint(u * ((2.0 ** 24 - 1) / (2.0 ** 32 - 1)))
                 d = kk / (2.0 ** 24 - 1)
-            depth = np.ascontiguousarray(d.reshape(height, width)[::-1])
+            depth = np.ascontiguousarray(d.reshape(height, width)[rows])
         if has_stencil:
             s = np.zeros((height, width), dtype=np.uint8)
             rawgl.glBindFramebuffer(rawgl.GL_FRAMEBUFFER, fbo.glo)
             rawgl.read_pixels(0, 0, width, height, rawgl.GL_STENCIL_INDEX, rawgl.GL_UNSIGNED_BYTE, s)
-            stencil = np.ascontiguousarray(s[::-1])
+            stencil = np.ascontiguousarray(s[rows])
         return color, depth, stencil
 
     @staticmethod
@@ -492,7 +520,7 @@ def _set(prog, name, value) -> None:
     member = prog.get(name, None)
     if member is None:
         return
-    member.write(np.asarray(value, dtype=np.float32).tobytes())
+    member.write(value if isinstance(value, bytes) else np.asarray(value, dtype=np.float32).tobytes())
 
 
 # ---------------------------------------------------------------- probing drivers
@@ -522,23 +550,34 @@ def _probe_here(driver: str) -> dict:
 
 
 def probe_drivers(names=("llvmpipe", "softpipe"), timeout: float = 60.0) -> list:
-    """Probe each driver in its own subprocess (GALLIUM_DRIVER must not leak into this one)."""
-    results = []
+    """Probe each driver in its own subprocess (GALLIUM_DRIVER must not leak into this one).
+
+    Returns one dict per name: {'driver', 'available': True, 'renderer', 'version', 'vendor',
+    'mesa', 'subpixel_bits', 'depth_bits', 'max_anisotropy', 'max_samples', 'clip_control',
+    'depth_formats'} or {'driver', 'available': False, 'reason'}. The probes run in parallel.
+    """
+    env = dict(os.environ)
+    for var in ("GALLIUM_DRIVER", "LIBGL_ALWAYS_SOFTWARE"):
+        env.pop(var, None)
+    procs = {}
     for name in names:
-        env = dict(os.environ)
-        for var in ("GALLIUM_DRIVER", "LIBGL_ALWAYS_SOFTWARE"):
-            env.pop(var, None)
+        procs[name] = subprocess.Popen([sys.executable, "-c", _PROBE_CODE, name], stdout=subprocess.PIPE,
+                                       stderr=subprocess.PIPE, text=True, env=env)
+    results = []
+    for name, proc in procs.items():
         try:
-            proc = subprocess.run([sys.executable, "-c", _PROBE_CODE, name], capture_output=True,
-                                  text=True, timeout=timeout, env=env)
+            stdout, stderr = proc.communicate(timeout=timeout)
         except subprocess.TimeoutExpired:
-            results.append({"driver": name, "available": False, "reason": f"probe timed out after {timeout:g} s"})
-            continue
-        line = next((l for l in reversed(proc.stdout.splitlines()) if l.startswith("PROBE ")), None)
-        if line is None:
-            tail = (proc.stderr.strip().splitlines() or ["no output"])[-1]
+            proc.kill()
+            proc.communicate()
             results.append({"driver": name, "available": False,
-                            "reason": f"probe exited {proc.returncode}: {tail}"})
+                            "reason": f"moderngl: probe of {name!r} timed out after {timeout:g} s"})
+            continue
+        line = next((l for l in reversed(stdout.splitlines()) if l.startswith("PROBE ")), None)
+        if line is None:
+            tail = (stderr.strip().splitlines() or ["no output"])[-1]
+            results.append({"driver": name, "available": False,
+                            "reason": f"moderngl: probe of {name!r} exited {proc.returncode}: {tail}"})
         else:
             results.append(json.loads(line[len("PROBE "):]))
     return results

@@ -2,9 +2,9 @@
 
 What a core-profile engine does: one small program per combination of fixed-function state,
 generated from text and cached by its source. The state that shapes the source is the
-`ProgramKey`: shading mode, the light types of the pass (in order), the depth mode, and whether
-z must be remapped because the driver lacks glClipControl. Everything numeric (matrices,
-material, light colours and vectors, w range) is a uniform.
+`ProgramKey`: shading mode, the light types of the pass (in order), the depth mode, whether y is
+flipped (flip_y below) and whether z must be remapped because the driver lacks glClipControl.
+Everything numeric (matrices, material, light colours and vectors, w range) is a uniform.
 
 Conventions (the spec's, written so GLSL computes them literally):
 
@@ -24,6 +24,11 @@ Conventions (the spec's, written so GLSL computes them literally):
 * Depth mode `w`: gl_FragDepth = clamp((w - w_near) / (w_far - w_near), 0, 1) with
   w = 1 / gl_FragCoord.w, the perspective-correct w (gl_FragCoord.w is 1/w_clip interpolated
   linearly in window space).
+* flip_y: clip y is negated, so GL's lower-left window transform computes the spec's
+  y_win = (1 - y_ndc)/2 * H literally and memory row 0 is the image's top row; the mirror image
+  reverses every triangle's winding, so the backend sets glFrontFace(GL_CW) with it. Negation is
+  exact, and the driver's fill-rule tie-break then acts in the spec's y-down frame (see
+  docs/backends.md for what llvmpipe and softpipe do with each choice).
 * Without glClipControl (remap_z): gl_Position.z = 2 z - w turns the spec's clip volume
   0 <= z <= w into GL's -w <= z' <= w exactly, and GL's window depth (z'/w + 1)/2 equals z/w
   up to float32 rounding of the remap (see docs/backends.md).
@@ -42,6 +47,7 @@ class ProgramKey:
     lights: tuple = ()      # light types in pass order: 'directional' | 'point'
     depth_mode: str = "z"   # z | w
     remap_z: bool = False   # True when glClipControl is missing
+    flip_y: bool = True     # negate clip y: window y then points down, like the spec's
 
     @property
     def lit(self) -> bool:
@@ -114,6 +120,8 @@ in vec4 in_color;
         src.append("out vec4 v_color;\n")
     body = ["    vec4 p_view = in_position * u_modelview;\n",
             "    gl_Position = p_view * u_projection;\n"]
+    if key.flip_y:
+        body.append("    gl_Position.y = -gl_Position.y;   // y_win = (1 - y_ndc)/2 H: row 0 is the top\n")
     if key.remap_z:
         body.append("    gl_Position.z = 2.0 * gl_Position.z - gl_Position.w;  // [0,w] -> [-w,w]\n")
     body.append("    vec4 C = u_material_color * in_color;\n")

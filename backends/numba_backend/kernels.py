@@ -51,6 +51,13 @@ def normalize3(x, y, z):
 
 
 @njit(cache=True, inline="always")
+def round_half_up(x):
+    """Nearest integer, ties up, without the floor(x + 0.5) double rounding."""
+    f = math.floor(x)
+    return f + 1 if x - f >= 0.5 else f
+
+
+@njit(cache=True, inline="always")
 def clamp01(v):
     if v > np.float32(1.0):
         return np.float32(1.0)
@@ -359,8 +366,8 @@ def assemble(seq, topology, clip, var, ws, hs, cull, fill):
                 break
             xw = min(max(xw, lo_x), hi_x)  # guard only: exact clipping keeps them in view
             yw = min(max(yw, lo_y), hi_y)
-            fx[i] = np.int64(math.floor(xw * SUBPIXEL + 0.5))
-            fy[i] = np.int64(math.floor(yw * SUBPIXEL + 0.5))
+            fx[i] = np.int64(round_half_up(xw * SUBPIXEL))
+            fy[i] = np.int64(round_half_up(yw * SUBPIXEL))
             pz[i] = zn
             piw[i] = one / w
         if not ok:
@@ -490,8 +497,6 @@ def rasterize(ws, hs, ea, eb, ec, eth, area, bbox, tz, tiw, tvar, tflat, tdraw,
         dscale = 1.0
     wn = np.float32(w_near)
     wrange = np.float32(w_far) - wn
-    c255 = np.float32(255.0)
-    chalf = np.float32(0.5)
     for tile in prange(ntx * nty):
         tx = tile % ntx
         ty = tile // ntx
@@ -546,7 +551,7 @@ def rasterize(ws, hs, ea, eb, ec, eth, area, bbox, tz, tiw, tvar, tflat, tdraw,
                             if depth_kind == 3:
                                 q = np.float64(dv)
                             else:
-                                q = math.floor(np.float64(dv) * dscale + 0.5)
+                                q = np.float64(round_half_up(np.float64(dv) * dscale))
                             if dtest != 0:
                                 passed = depth_pass(dfunc, q, depth[j, i])
                         if passed:
@@ -586,7 +591,7 @@ def rasterize(ws, hs, ea, eb, ec, eth, area, bbox, tz, tiw, tvar, tflat, tdraw,
                             for c in range(4):
                                 v = clamp01(cval[c])
                                 if color8 != 0:
-                                    v = np.float32(math.floor(v * c255 + chalf))
+                                    v = np.float32(round_half_up(np.float64(v) * 255.0))
                                 color[j, i, c] = v
                     e0 += sx0
                     e1 += sx1

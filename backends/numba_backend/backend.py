@@ -1,0 +1,336 @@
+"""NumbaBackend: a software rasterizer that behaves like a GPU, written from docs/spec.md.
+
+Pipeline per pass: float32 vertex stage (row vectors, W·view composed in float32, normals by
+the inverse transpose, lights moved to view space) → primitive assembly → exact homogeneous
+clipping (Sutherland–Hodgman, float32) → viewport → 8-bit subpixel snapping → integer edge
+functions with the top-left rule → triangles binned into 8×8-sample tiles → tiles rasterized in
+parallel (numba prange), each walking its triangles in submission order with incremental edge
+stepping → depth quantised to the format before the test → RGBA8 / float32 colour.
+Supersampling renders k× larger on the ordered grid and box-resolves.
+
+Never imports `reference` nor another backend: only the Scene contract, numpy and numba.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import MISSING, fields
+
+import numba
+import numpy as np
+
+from backends.base import Frame, Unsupported
+from conformance.precision import Precision
+from conformance.scene import (CULL_MODES, DEPTH_FUNCS, SHADINGS, TOPOLOGIES, Draw, Light, Material,
+                               Mesh, Node, Pass, RenderState, Scene, Target)
+
+from . import kernels as K
+
+CAPABILITIES = frozenset({
+    "mesh.triangles", "mesh.strip", "mesh.fan", "transform.affine", "transform.view",
+    "scenegraph.hierarchy", "projection.orthographic", "projection.perspective", "clip.frustum",
+    "raster.coverage", "raster.interpolation", "depth.test", "depth.precision", "light.phong",
+    "shade.flat", "shade.gouraud", "shade.phong", "aa.supersample",
+})
+
+# The fields of the Scene contract this renderer understands; any other field (a later
+# family's) with a non-default value makes render() raise Unsupported instead of guessing.
+_KNOWN_FIELDS = {
+    Scene: {"target", "passes", "nodes", "meta"},
+    Target: {"width", "height", "color_format", "depth_format", "depth_mode", "w_range",
+             "stencil_bits", "supersample", "clear_color", "clear_depth", "clear_stencil"},
+    Pass: {"view", "projection", "lights", "draws", "clear"},
+    Draw: {"mesh", "model", "node", "material", "shading", "state"},
+    Mesh: {"positions", "normals", "colors", "indices", "topology"},
+    Material: {"color", "ka", "kd", "ks", "shininess"},
+    RenderState: {"depth_test", "depth_func", "depth_write", "cull"},
+    Light: {"type", "color", "direction", "position"},
+    Node: {"name", "matrix", "children"},
+}
+_KNOWN_COLOR = ("rgba8", "rgba32f")
+_DEPTH_KIND = {"none": 0, "d16": 1, "d24": 2, "d32f": 3}
+_DEPTH_SCALE = {1: 65535.0, 2: 16777215.0}
+
+F32 = np.float32
+
+
+def _is_default(obj, f) -> bool:
+    value = getattr(obj, f.name)
+    if f.default is not MISSING:
+        default = f.default
+    elif f.default_factory is not MISSING:
+        default = f.default_factory()
+    else:
+        return False
+    if value is default:
+        return True
+    try:
+        return bool(np.all(np.asarray(value, dtype=object) == np.asarray(default, dtype=object))) \
+            and np.shape(value) == np.shape(default)
+    except Exception:
+        return False
+
+
+def _check_supported(obj, path):
+    known = _KNOWN_FIELDS.get(type(obj))
+    if known is None:
+        raise Unsupported(f"{path}: {type(obj).__name__} is not part of the core pipeline")
+    for f in fields(obj):
+        if f.name not in known and not _is_default(obj, f):
+            raise Unsupported(f"{path}.{f.name}: not implemented by the numba backend")
+
+
+class NumbaBackend:
+    """The numba software rasterizer (see the module docstring).
+
+    The keyword flags exist for the planted-bug variants in `planted.py`; every one is a
+    runtime argument of the same compiled kernels, so a variant costs no extra compile.
+    """
+
+    name = "numba"
+    _warmed = False
+
+    def __init__(self, *, fill_rule: str = "top-left", interpolation: str = "perspective",
+                 transpose_matrices: bool = False, depth_func_off_by_one: bool = False,
+                 phong_renormalize: bool = True, warm_up: bool = True, **options):
+        if fill_rule not in ("top-left", "bottom-right"):
+            raise ValueError(f"fill_rule {fill_rule!r} is not 'top-left' or 'bottom-right'")
+        if interpolation not in ("perspective", "affine"):
+            raise ValueError(f"interpolation {interpolation!r} is not 'perspective' or 'affine'")
+        self._fill = 0 if fill_rule == "top-left" else 1
+        self._affine = 1 if interpolation == "affine" else 0
+        self._transpose = bool(transpose_matrices)
+        self._func_map = list(range(len(DEPTH_FUNCS)))
+        if depth_func_off_by_one:
+            # each ordering compare replaced by its strict/non-strict neighbour
+            for a, b in (("less", "lequal"), ("lequal", "less"),
+                         ("greater", "gequal"), ("gequal", "greater")):
+                self._func_map[DEPTH_FUNCS.index(a)] = DEPTH_FUNCS.index(b)
+        self._renorm = 1 if phong_renormalize else 0
+        self._options = dict(options)
+        self.compile_seconds = 0.0
+        if warm_up and not NumbaBackend._warmed:
+            t0 = time.perf_counter()
+            self.render(_warm_up_scene())
+            NumbaBackend._warmed = True
+            self.compile_seconds = time.perf_counter() - t0
+
+    # ------------------------------------------------------------ protocol
+
+    def describe(self) -> dict:
+        return {"driver": "numba", "renderer": "numba software rasterizer",
+                "version": numba.__version__}
+
+    def capabilities(self) -> frozenset:
+        return CAPABILITIES
+
+    def precision(self) -> Precision:
+        # shading_ulps: float32 lighting and interpolation are ~1e-6 relative, far below one
+        # 8-bit step, but they can tip a value sitting on a rounding boundary, and a
+        # supersampled RGBA8 target rounds twice (per sample, then after the resolve): 1 step.
+        # depth_ulps: the float32 plane z0 + l1·dz1 + l2·dz2 and float32 z/w per vertex are
+        # good to ~1 float32 ulp near z = 1, which is one d24 step; 2 covers a w-buffer's
+        # reciprocal too. Snapping error is the subpixel_bits' business, not this number's.
+        return Precision(subpixel_bits=K.SUBPIXEL_BITS, vertex_mantissa_bits=24, color_bits=8,
+                         shading_ulps=1.0, depth_ulps=2.0, derivative="quad",
+                         depth_formats=("d16", "d24", "d32f"))
+
+    def close(self) -> None:
+        pass
+
+    # ------------------------------------------------------------ rendering
+
+    def _mat(self, m) -> np.ndarray:
+        a = np.asarray(m, dtype=F32)
+        return np.ascontiguousarray(a.T if self._transpose else a)
+
+    def render(self, scene: Scene) -> Frame:
+        t_start = time.perf_counter()
+        _check_supported(scene, "scene")
+        _check_supported(scene.target, "target")
+        for n, node in enumerate(scene.nodes):
+            _check_supported(node, f"nodes[{n}]")
+        for pi, p in enumerate(scene.passes):
+            _check_supported(p, f"passes[{pi}]")
+            for li, light in enumerate(p.lights):
+                _check_supported(light, f"passes[{pi}].lights[{li}]")
+            for di, d in enumerate(p.draws):
+                base = f"passes[{pi}].draws[{di}]"
+                _check_supported(d, base)
+                _check_supported(d.mesh, base + ".mesh")
+                _check_supported(d.material, base + ".material")
+                _check_supported(d.state, base + ".state")
+
+        tg = scene.target
+        if tg.color_format not in _KNOWN_COLOR:
+            raise Unsupported(f"target.color_format: {tg.color_format!r}")
+        k = tg.supersample
+        ws, hs = tg.width * k, tg.height * k
+        color8 = 1 if tg.color_format == "rgba8" else 0
+        depth_kind = _DEPTH_KIND[tg.depth_format]
+        depth_mode = 0 if tg.depth_mode == "z" else 1
+        w_near, w_far = (tg.w_range if tg.w_range is not None else (0.0, 1.0))
+
+        clear_c = np.asarray(tg.clear_color, dtype=F32)
+        if color8:
+            clear_c = _round_half_up(clear_c.astype(np.float64) * 255.0).astype(F32)
+        clear_d = self._quantise_depth(tg.clear_depth, depth_kind)
+        color = np.empty((hs, ws, 4), F32)
+        color[...] = clear_c
+        depth = np.full((hs, ws) if depth_kind else (1, 1), clear_d, np.float64)
+
+        ntx = (ws + K.TILE - 1) // K.TILE
+        nty = (hs + K.TILE - 1) // K.TILE
+        n_tris = 0
+        t_geom = t_rast = 0.0
+        for p in scene.passes:
+            if "color" in p.clear:
+                color[...] = clear_c
+            if "depth" in p.clear and depth_kind:
+                depth[...] = clear_d
+            t0 = time.perf_counter()
+            view = self._mat(p.view)
+            proj = self._mat(p.projection)
+            lights = self._lights(p.lights, view)
+            parts = []
+            dint = np.zeros((max(len(p.draws), 1), 4), np.int64)
+            dmat = np.zeros((max(len(p.draws), 1), 8), F32)
+            for di, d in enumerate(p.draws):
+                st = d.state
+                dint[di, 0] = 1 if (st.depth_test and depth_kind) else 0
+                dint[di, 1] = self._func_map[DEPTH_FUNCS.index(st.depth_func)]
+                dint[di, 2] = 1 if st.depth_write else 0
+                dint[di, 3] = SHADINGS.index(d.shading)
+                m = d.material
+                dmat[di, :4] = np.asarray(m.color, dtype=F32)
+                dmat[di, 4:] = np.array([m.ka, m.kd, m.ks, m.shininess], dtype=F32)
+                out = self._geometry(scene, d, view, proj, dmat[di], lights, ws, hs)
+                if out is not None and out[0].shape[0]:
+                    parts.append((di, out))
+            t1 = time.perf_counter()
+            t_geom += t1 - t0
+            if not parts:
+                continue
+            cols = [np.concatenate([o[c] for _, o in parts]) for c in range(10)]
+            tdraw = np.concatenate([np.full(o[0].shape[0], di, np.int64) for di, o in parts])
+            n_tris += tdraw.shape[0]
+            start, idx = K.bin_triangles(cols[5], ntx, nty)
+            K.rasterize(ws, hs, cols[0], cols[1], cols[2], cols[3], cols[4], cols[5], cols[6],
+                        cols[7], cols[8], cols[9], tdraw, start, idx, dint, dmat, lights,
+                        color, depth, color8, depth_kind, depth_mode, float(w_near), float(w_far),
+                        self._affine, self._renorm)
+            t_rast += time.perf_counter() - t1
+
+        frame = self._read_back(tg, color, depth, color8, depth_kind, k)
+        frame.info = {"triangles_rasterized": int(n_tris),
+                      "seconds": {"geometry": t_geom, "raster": t_rast,
+                                  "total": time.perf_counter() - t_start}}
+        return frame
+
+    # ------------------------------------------------------------ stages (python side)
+
+    @staticmethod
+    def _quantise_depth(value, kind) -> float:
+        value = min(max(float(value), 0.0), 1.0)
+        if kind == 3:
+            return float(F32(value))
+        if kind in _DEPTH_SCALE:
+            return float(_round_half_up(value * _DEPTH_SCALE[kind]))
+        return 0.0
+
+    def _lights(self, lights, view) -> np.ndarray:
+        out = np.zeros((len(lights), 8), F32)
+        v3 = view[:3, :3]
+        for i, light in enumerate(lights):
+            out[i, 1:4] = np.asarray(light.color, dtype=F32)
+            if light.type == "directional":
+                dv = np.asarray(light.direction, dtype=F32) @ v3
+                out[i, 4:7] = -_normalize32(dv)
+            else:
+                out[i, 0] = 1.0
+                ph = np.append(np.asarray(light.position, dtype=F32), F32(1.0)) @ view
+                w = ph[3]
+                out[i, 4:7] = ph[:3] / w if (w != 0 and w != 1) else ph[:3]
+        return out
+
+    def _geometry(self, scene, d, view, proj, mat, lights, ws, hs):
+        mesh = d.mesh
+        n = mesh.positions.shape[0]
+        if n == 0 or mesh.vertex_count < 3:
+            return None
+        pos = np.asarray(mesh.positions, dtype=F32)
+        if pos.shape[1] == 3:
+            pos = np.concatenate([pos, np.ones((n, 1), F32)], axis=1)
+        pos = np.ascontiguousarray(pos)
+        world = self._mat(d.model)
+        for m in scene.node_matrices(d):        # leaf first, root last
+            world = world @ self._mat(m)
+        wv = np.ascontiguousarray(world @ view, dtype=F32)
+        shading = SHADINGS.index(d.shading)
+        if shading != 0:
+            try:
+                nmat = np.ascontiguousarray(np.linalg.inv(wv[:3, :3]).T, dtype=F32)
+            except np.linalg.LinAlgError:       # undefined lighting; stay finite
+                nmat = np.zeros((3, 3), F32)
+            if not np.isfinite(nmat).all():
+                nmat = np.zeros((3, 3), F32)
+            nrm = np.ascontiguousarray(mesh.normals, dtype=F32)
+        else:
+            nmat = np.eye(3, dtype=F32)
+            nrm = np.zeros((n, 3), F32)
+        col = (np.ascontiguousarray(mesh.colors, dtype=F32) if mesh.colors is not None
+               else np.ones((n, 4), F32))
+        clip = np.empty((n, 4), F32)
+        var = np.empty((n, K.NVAR), F32)
+        with np.errstate(all="ignore"):
+            K.vertex_stage(pos, nrm, col, wv, proj, nmat, mat, lights, shading, clip, var)
+        seq = np.ascontiguousarray(mesh.sequence(), dtype=np.int64)
+        return K.assemble(seq, TOPOLOGIES.index(mesh.topology), clip, var, ws, hs,
+                          CULL_MODES.index(d.state.cull), self._fill)
+
+    @staticmethod
+    def _read_back(tg, color, depth, color8, depth_kind, k) -> Frame:
+        h, w = tg.height, tg.width
+        if k > 1:
+            c = color.astype(np.float64).reshape(h, k, w, k, 4).mean(axis=(1, 3))
+        else:
+            c = color.astype(np.float64)
+        if color8:
+            c = _round_half_up(c) if k > 1 else c   # the resolve writes RGBA8 again
+            c = (c / 255.0).astype(F32)
+        else:
+            c = c.astype(F32)
+        dep = None
+        if depth_kind:
+            dv = depth / _DEPTH_SCALE[depth_kind] if depth_kind in _DEPTH_SCALE else depth.copy()
+            dep = dv.reshape(h, k, w, k).mean(axis=(1, 3)) if k > 1 else dv
+            dep = np.ascontiguousarray(dep, dtype=np.float64)
+        stencil = None
+        if tg.stencil_bits:
+            # stencil operations are a later family: the buffer only ever holds its clear value
+            stencil = np.full((h, w), tg.clear_stencil, np.uint8)
+        return Frame(color=np.ascontiguousarray(c), depth=dep, stencil=stencil)
+
+
+def _round_half_up(x):
+    """Nearest integer, ties up (as the kernels), without floor(x + 0.5)'s double rounding."""
+    x = np.asarray(x, dtype=np.float64)
+    f = np.floor(x)
+    return np.where(x - f >= 0.5, f + 1.0, f)
+
+
+def _normalize32(v) -> np.ndarray:
+    v = np.asarray(v, dtype=F32)
+    m = np.abs(v).max()
+    if not (m > 0) or not np.isfinite(m):
+        return np.zeros(3, F32)
+    v = v / m
+    return (v / np.sqrt(np.sum(v * v, dtype=F32))).astype(F32)
+
+
+def _warm_up_scene() -> Scene:
+    """A tiny scene that reaches every kernel (compiled once per process, cached on disk)."""
+    tri = Mesh(positions=[[-0.5, -0.5, 0.5], [0.5, -0.5, 0.5], [0.0, 0.5, 0.5]],
+               normals=[[0, 0, 1]] * 3, topology="triangles")
+    lit = Draw(mesh=tri, shading="phong", material=Material(ks=0.5))
+    return Scene(target=Target(width=4, height=4),
+                 passes=(Pass(draws=(lit,), lights=(Light(),)),))

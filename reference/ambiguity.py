@@ -1,0 +1,45 @@
+"""Candidates and tolerance: what a correct backend of the declared precision may output.
+
+Candidate 0 is the ideal. Candidates 1–8 move every sample by δ·(±1|0, ±1|0), the eight
+neighbours: a backend snaps window-space vertices to its subpixel grid (error ≤ half a step)
+after a float vertex stage, which moves an edge by at most δ·(|n_x|+|n_y|), the move of the
+diagonal neighbour that leans the same way (dEQP's "try the vertex snapped both ways"). A
+triangle that lies inside the clip volume with every vertex on the grid cannot be moved by
+snapping, so its δ is 0 and its edges (the top-left rule included) must be met exactly.
+Candidates 9 and 10 bias every depth comparison and the near/far clip by the declared depth
+error in favour of and against the incoming fragment (z-fighting).
+
+Tolerance per channel: half the output step + declared shading error + sensitivity, where the
+sensitivity is |∂c/∂x|·δ + |∂c/∂y|·δ + |∂c/∂a|·ε·|a| from forward-mode derivatives of the
+ideal's colour (moving all vertices by δ in x, in y, and rounding the attributes to the vertex
+stage's mantissa).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from conformance.precision import Precision
+
+from . import quantize
+
+OFFSETS = np.array([(0, 0),
+                    (-1, -1), (0, -1), (1, -1), (-1, 0), (1, 0), (-1, 1), (0, 1), (1, 1),
+                    (0, 0), (0, 0)], dtype=np.float64)
+BETA = np.array([0, 0, 0, 0, 0, 0, 0, 0, 0, 1, -1], dtype=np.float64)
+N_CANDIDATES = OFFSETS.shape[0]
+
+
+def color_tolerance(color: np.ndarray, sensitivity: np.ndarray, fmt: str, precision: Precision):
+    return (quantize.color_half_step(color, fmt)
+            + precision.shading_ulps / 2.0 ** precision.color_bits + sensitivity)
+
+
+def depth_tolerance(depth: np.ndarray, sensitivity: np.ndarray, fmt: str, precision: Precision):
+    return precision.depth_ulps * quantize.depth_step(np, depth, fmt) + sensitivity
+
+
+def disagreement(candidates: np.ndarray, tolerance: np.ndarray) -> np.ndarray:
+    """(H, W) True where some candidate differs from candidate 0 by more than the tolerance."""
+    diff = np.abs(candidates - candidates[:1]) > tolerance[None]
+    axes = tuple(range(3, diff.ndim))
+    return np.any(np.any(diff, axis=axes) if axes else diff, axis=0)

@@ -1,0 +1,125 @@
+"""Orchestration: Scene + declared Precision → Expectation.
+
+numpy vertex stage and triangle setup (`triangle_setup`), then the jitted per-sample
+kernel (`raster`) over tiles of at most TILE×TILE samples (one static shape per target size,
+so memory stays bounded and a triangle that misses a tile costs that tile nothing), then the
+box resolve, output quantisation, tolerance and ambiguity (`ambiguity`).
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from conformance.precision import Precision
+from conformance.scene import Scene
+
+from . import ambiguity, quantize, raster
+from .expectation import Expectation
+from .triangle_setup import SnapModel, bucket, build_table, pad_rows
+
+TILE = 128
+
+
+def compilation_count() -> int:
+    """Programs built (traced and compiled, or loaded from the persistent cache) so far."""
+    return raster.trace_count()
+
+
+def _tiles(total: int, size: int):
+    return [(o, size) for o in range(0, total, size)]
+
+
+def render(scene: Scene, precision: Precision | None = None) -> Expectation:
+    precision = precision or Precision()
+    t0 = time.perf_counter()
+    target = scene.target
+    k = target.supersample
+    H, W = target.height, target.width
+    Hs, Ws = H * k, W * k
+    snap = SnapModel.from_precision(precision, W, H)
+    table = build_table(scene, snap)
+    t_setup = time.perf_counter()
+
+    fmt = target.depth_format
+    code = quantize.DEPTH_CODES[fmt]
+    has_depth = fmt != "none"
+    clear_dq = float(quantize.quantize_depth(np, np.array(target.clear_depth), code))
+    margin_step = quantize.depth_fixed_step(fmt) if has_depth else 0.0
+    env = {
+        "k": np.float64(k),
+        "offsets": ambiguity.OFFSETS, "beta": ambiguity.BETA,
+        "clear_color": np.asarray(target.clear_color, dtype=np.float64),
+        "clear_depth": np.float64(target.clear_depth), "clear_dq": np.float64(clear_dq),
+        "depth_code": np.int32(code), "depth_mode": np.int32(target.depth_mode == "w"),
+        "w_range": np.asarray(target.w_range or (0.0, 1.0), dtype=np.float64),
+        "depth_step": np.float64(quantize.depth_fixed_step(fmt)),
+        "depth_ulps": np.float64(precision.depth_ulps),
+        "clip_margin": np.float64(max(precision.depth_ulps * margin_step,
+                                      8.0 * 2.0 ** -precision.vertex_mantissa_bits)),
+        "sens_delta": np.float64(snap.delta),
+        "eps": np.float64(2.0 ** -precision.vertex_mantissa_bits),
+    }
+
+    th, tw = min(Hs, TILE), min(Ws, TILE)
+    tiles = [(y0, x0) for y0, _ in _tiles(Hs, th) for x0, _ in _tiles(Ws, tw)]
+    # Which rows each tile needs: those whose (δ-widened) bounding box meets the tile's samples,
+    # and every row that clears a buffer.
+    box = table["bbox"]
+    pad = snap.delta + 1e-9
+    keep = []
+    for y0, x0 in tiles:
+        lo_x, hi_x = (x0 + 0.5) / k, (x0 + tw - 0.5) / k
+        lo_y, hi_y = (y0 + 0.5) / k, (y0 + th - 0.5) / k
+        hit = ((box[:, 0] - pad <= hi_x) & (box[:, 1] + pad >= lo_x)
+               & (box[:, 2] - pad <= hi_y) & (box[:, 3] + pad >= lo_y) & table["valid"])
+        keep.append(np.flatnonzero(hit | table["clear_c"] | table["clear_d"]))
+    size = bucket(max(len(i) for i in keep))
+
+    Kc = ambiguity.N_CANDIDATES
+    color_s = np.empty((Kc, Hs + th, Ws + tw, 4))
+    depth_s = np.empty((Kc, Hs + th, Ws + tw))
+    tcol_s = np.empty((3, Hs + th, Ws + tw, 4))
+    tdep_s = np.empty((3, Hs + th, Ws + tw))
+    for (y0, x0), index in zip(tiles, keep):
+        rows = pad_rows(table, index, size)
+        out = raster.tile_program(rows, dict(env, x0=np.float64(x0), y0=np.float64(y0)), th=th, tw=tw)
+        c, d, tc, td = (np.asarray(o) for o in out)
+        color_s[:, y0:y0 + th, x0:x0 + tw] = c.reshape(Kc, th, tw, 4)
+        depth_s[:, y0:y0 + th, x0:x0 + tw] = d.reshape(Kc, th, tw)
+        tcol_s[:, y0:y0 + th, x0:x0 + tw] = tc.reshape(3, th, tw, 4)
+        tdep_s[:, y0:y0 + th, x0:x0 + tw] = td.reshape(3, th, tw)
+    t_raster = time.perf_counter()
+
+    def resolve(a):                      # box filter over each pixel's k×k samples
+        a = a[:, :Hs, :Ws]
+        shape = a.shape[:1] + (H, k, W, k) + a.shape[3:]
+        return a.reshape(shape).mean(axis=(2, 4))
+
+    colors = quantize.quantize_color(resolve(color_s), target.color_format)
+    sens_c = np.sum(np.abs(resolve(tcol_s)), axis=0)
+    tol_c = ambiguity.color_tolerance(colors[0], sens_c, target.color_format, precision)
+    amb = ambiguity.disagreement(colors, tol_c)
+    depth = depth_c = tol_d = None
+    if has_depth:
+        depth_c = resolve(depth_s)
+        depth = depth_c[0]
+        tol_d = ambiguity.depth_tolerance(depth, np.sum(np.abs(resolve(tdep_s)), axis=0), fmt, precision)
+        amb = amb | ambiguity.disagreement(depth_c, tol_d)
+    stencil = (np.full((H, W), target.clear_stencil, dtype=np.uint8) if target.stencil_bits else None)
+    for a in (colors, tol_c, depth_c, tol_d):
+        if a is not None and not np.all(np.isfinite(a)):
+            raise FloatingPointError("reference produced a non-finite value")   # a bug, never data
+    t_end = time.perf_counter()
+    info = {
+        "compilations": compilation_count(),
+        "triangles": int(np.count_nonzero(table["valid"])),
+        "rows": int(table["valid"].shape[0]),
+        "bucket": size, "tiles": len(tiles), "tile_shape": [th, tw],
+        "candidates": Kc, "delta_px": snap.delta,
+        "exact_triangles": int(np.count_nonzero(table["valid"] & (table["delta"] == 0))),
+        "time_s": t_end - t0, "setup_s": t_setup - t0, "raster_s": t_raster - t_setup,
+    }
+    return Expectation(color=colors[0], color_candidates=colors, color_tolerance=tol_c,
+                       ambiguous=amb, depth=depth, depth_candidates=depth_c, depth_tolerance=tol_d,
+                       stencil=stencil, info=info)

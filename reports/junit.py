@@ -1,0 +1,158 @@
+"""junit.xml for CI: one testsuite per backend × driver column, one testcase per feature.
+
+    <testsuites name="conformance" tests= failures= errors= skipped= time=>
+      <testsuite name="conformance.moderngl.llvmpipe" ...>
+        <properties> backend, driver, renderer, version, seed </properties>
+        <testcase classname="conformance.moderngl.llvmpipe" name="depth.test" time=...>
+          <failure message="fail: 12 bad px, worst ssim 0.9123, ...; replay: conformance replay ...">
+            reason, metrics, replay command, minimal scene, feature page
+          </failure>
+
+Mapping (docs/reports.md): fail, timeout, crash, unexpected-pass → <failure> (type = the status);
+error (the harness failed) → <error>; unsupported, skip → <skipped>; pass, warn, flake and
+expected-fail pass, the last three with a <system-out> note saying what was recorded.
+"""
+from __future__ import annotations
+
+import re
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+from reports.html import _row_replay, feature_page_name
+from reports.load import load_results
+
+FAILURE = ("fail", "timeout", "crash", "unexpected-pass")
+ERROR = ("error",)
+SKIPPED = ("unsupported", "skip")
+NOTED = ("warn", "flake", "expected-fail")
+
+# XML 1.0 forbids most control characters even when escaped; a reason that carries a backend's
+# raw stderr may contain them.
+_INVALID_XML = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ud800-\udfff\ufffe\uffff]")
+
+
+def clean(text) -> str:
+    return _INVALID_XML.sub("\ufffd", "" if text is None else str(text))
+
+
+def _part(text: str) -> str:
+    """A classname component: dots would split the hierarchy CI tools show."""
+    return re.sub(r"[^A-Za-z0-9_-]+", "_", text) or "_"
+
+
+def classname(backend: str, driver: str) -> str:
+    return f"conformance.{_part(backend)}.{_part(driver)}"
+
+
+def metric_summary(row: dict) -> str:
+    w = row.get("worst") or {}
+    parts = []
+    if "bad_pixels" in w:
+        parts.append(f"{w['bad_pixels']:g} bad px")
+    if "ssim" in w:
+        parts.append(f"worst ssim {w['ssim']:.4f}")
+    if "max_abs" in w:
+        parts.append(f"max abs {w['max_abs']:.4f}")
+    if "depth_bad_pixels" in w:
+        parts.append(f"{w['depth_bad_pixels']:g} bad depth px")
+    return ", ".join(parts)
+
+
+def _row_seconds(records) -> float:
+    total = 0.0
+    for r in records:
+        for v in (r.get("timings") or {}).values():
+            if isinstance(v, (int, float)) and not isinstance(v, bool):
+                total += v
+    return total
+
+
+def build_junit(res) -> ET.Element:
+    root = ET.Element("testsuites", name="conformance")
+    totals = {"tests": 0, "failures": 0, "errors": 0, "skipped": 0, "time": 0.0}
+    features = res.feature_ids
+    for backend, driver in res.columns:
+        cname = classname(backend, driver)
+        suite = ET.SubElement(root, "testsuite", name=cname)
+        info = res.column_info(backend, driver)
+        props = ET.SubElement(suite, "properties")
+        describe = info.get("describe") or {}
+        for k, v in (("backend", backend), ("driver", driver), ("renderer", describe.get("renderer")),
+                     ("version", describe.get("version")), ("seed", res.run.get("seed")),
+                     ("unavailable", info.get("unavailable"))):
+            if v not in (None, ""):
+                ET.SubElement(props, "property", name=k, value=clean(v))
+        counts = {"tests": 0, "failures": 0, "errors": 0, "skipped": 0, "time": 0.0}
+        for fid in features:
+            key = (fid, backend, driver)
+            row = res.rows.get(key)
+            if row is None:
+                continue          # not run in this column: nothing to report (the HTML says "not run")
+            seconds = _row_seconds(res.records.get(key, []))
+            case = ET.SubElement(suite, "testcase", classname=cname, name=fid, time=f"{seconds:.3f}")
+            counts["tests"] += 1
+            counts["time"] += seconds
+            status = row["status"]
+            reason = clean(row.get("reason") or "")
+            replay = _row_replay(res, key)
+            metrics = metric_summary(row)
+            page = feature_page_name(*key)
+            if status in FAILURE:
+                head = status if status != "unexpected-pass" else \
+                    "unexpected pass (the expectations file says it fails: update it)"
+                message = "; ".join(p for p in (f"{head}: {metrics}" if metrics else head, reason,
+                                                f"replay: {replay}" if replay else "") if p)
+                body = "\n".join(p for p in (
+                    f"status: {status}" + (f" (recorded {row['actual_status']})" if row.get("actual_status") else ""),
+                    f"reason: {reason}" if reason else "", f"metrics: {metrics}" if metrics else "",
+                    f"examples: {row.get('examples')}", f"replay: {replay}" if replay else "",
+                    f"minimal scene: {row['minimal_scene']}" if row.get("minimal_scene") else "",
+                    f"expectation: {clean(row['expectation_reason'])}" if row.get("expectation_reason") else "",
+                    f"report: {page}") if p)
+                el = ET.SubElement(case, "failure", message=clean(message), type=status)
+                el.text = clean(body)
+                counts["failures"] += 1
+            elif status in ERROR:
+                el = ET.SubElement(case, "error", message=clean(f"harness error: {reason}"), type="error")
+                el.text = clean("\n".join(p for p in (reason, f"replay: {replay}" if replay else "",
+                                                       f"report: {page}") if p))
+                counts["errors"] += 1
+            elif status in SKIPPED:
+                ET.SubElement(case, "skipped", message=clean(f"{status}: {reason}" if reason else status))
+                counts["skipped"] += 1
+            elif status in NOTED:
+                note = {"warn": "quality warning (relaxed tier)",
+                        "flake": f"flaky: recorded {row.get('actual_status') or status}",
+                        "expected-fail": f"expected failure: recorded {row.get('actual_status') or 'fail'}"}[status]
+                out = ET.SubElement(case, "system-out")
+                out.text = clean("\n".join(p for p in (
+                    note, f"expectation: {row['expectation_reason']}" if row.get("expectation_reason") else "",
+                    f"reason: {reason}" if reason else "", f"metrics: {metrics}" if metrics else "",
+                    f"replay: {replay}" if replay else "", f"report: {page}") if p))
+        for k in ("tests", "failures", "errors", "skipped"):
+            suite.set(k, str(counts[k]))
+            totals[k] += counts[k]
+        suite.set("time", f"{counts['time']:.3f}")
+        totals["time"] += counts["time"]
+        if res.run.get("started"):
+            suite.set("timestamp", clean(res.run["started"]))
+        if res.run.get("host"):
+            suite.set("hostname", clean(res.run["host"]))
+        if not len(props):
+            suite.remove(props)
+    for k in ("tests", "failures", "errors", "skipped"):
+        root.set(k, str(totals[k]))
+    root.set("time", f"{totals['time']:.3f}")
+    return root
+
+
+def write_junit(out_dir, expectations=None, path=None) -> Path:
+    """Write ``junit.xml`` into the results folder (or to ``path``); returns the path written."""
+    res = load_results(out_dir, expectations=expectations)
+    root = build_junit(res)
+    ET.indent(root)
+    target = Path(path) if path else Path(out_dir) / "junit.xml"
+    tmp = target.with_name(target.name + ".tmp")
+    ET.ElementTree(root).write(tmp, encoding="utf-8", xml_declaration=True)
+    tmp.replace(target)
+    return target

@@ -1,0 +1,82 @@
+"""Statuses as the reports show them: colour class, label, roll-up order.
+
+The verdict order is conformance.results' (piglit's ``pass < warn < fail < timeout < crash``,
+``error`` beyond, ``unsupported``/``skip`` below any verdict). Expectations add three
+statuses (docs/expectations.md); for a family roll-up they are placed so that the row shows
+what needs a person's attention first:
+
+    skip, unsupported  <  pass  <  expected-fail  <  warn  <  flake  <  unexpected-pass
+                       <  fail  <  timeout  <  crash  <  error
+
+For the statuses conformance.results knows, ``rollup`` is exactly ``results.worst``.
+"""
+from __future__ import annotations
+
+from conformance import results
+
+NOT_RUN = "not-run"
+
+# Display severity, best to worst (see the module docstring).
+SEVERITY = ("skip", "unsupported", "pass", "expected-fail", "warn", "flake", "unexpected-pass",
+            "fail", "timeout", "crash", "error")
+
+# Conforming for the per-column percentage: the feature renders correctly (a quality warning
+# is still conforming, as the runner's exit code treats it). An expected fail is known to be
+# wrong, so it does not conform; a flake failed at least once, so it does not either.
+CONFORMING = ("pass", "warn", "unexpected-pass")
+# Judged: a verdict exists (neither unsupported nor skipped, nor a cell that was not run).
+NOT_JUDGED = ("unsupported", "skip", NOT_RUN)
+
+LABELS = {
+    "pass": "pass", "warn": "warn", "fail": "fail", "timeout": "timeout", "crash": "crash",
+    "error": "error", "unsupported": "unsupported", "skip": "skip", "expected-fail": "expected fail",
+    "unexpected-pass": "unexpected pass", "flake": "flake", NOT_RUN: "not run",
+}
+
+MEANING = {
+    "pass": "matches the reference within the declared precision (strict tier)",
+    "warn": "within the relaxed tier only: a quality warning, not a broken feature",
+    "fail": "bad pixels beyond the relaxed tier (or SSIM below the feature's gate)",
+    "timeout": "the backend did not answer within the per-example timeout",
+    "crash": "the backend's process died or raised",
+    "error": "the harness itself failed: a bug of this suite, not of the backend",
+    "unsupported": "the backend does not declare this feature",
+    "skip": "not run here (backend unavailable, or skipped by the expectations file)",
+    "expected-fail": "fails, as the expectations file says it does",
+    "unexpected-pass": "passes although the expectations file says it fails: update the baseline",
+    "flake": "failed, and the expectations file lists it as flaky",
+    NOT_RUN: "no result for this cell (partial or interrupted run)",
+}
+
+
+def css_class(status: str) -> str:
+    """The CSS class of a status cell: ``st-pass``, ``st-expected-fail``, ``st-not-run``."""
+    status = status if status in LABELS else "error"
+    return "st-" + status
+
+
+def severity(status: str) -> int:
+    return SEVERITY.index(status) if status in SEVERITY else len(SEVERITY)
+
+
+def rollup(statuses) -> str:
+    """A group's status: its worst child (piglit's rule); cells not run are ignored.
+
+    For statuses conformance.results knows this is results.worst; the expectation statuses are
+    placed by SEVERITY. No children at all, or none run, gives ``not-run``.
+    """
+    statuses = [s for s in statuses if s != NOT_RUN]
+    if not statuses:
+        return NOT_RUN
+    known = set(results.RANKED) | set(results.NEUTRAL) | set(results.HARNESS)
+    base = [s for s in statuses if s in known]
+    extra = [s for s in statuses if s not in known]
+    candidates = ([results.worst(base)] if base else []) + extra
+    return max(candidates, key=severity)
+
+
+def conformance(statuses) -> tuple:
+    """(conforming, judged, fraction or None) for one column's row statuses."""
+    judged = [s for s in statuses if s not in NOT_JUDGED]
+    ok = [s for s in judged if s in CONFORMING]
+    return len(ok), len(judged), (len(ok) / len(judged) if judged else None)

@@ -1,0 +1,389 @@
+"""The reports on a synthetic results folder: matrix cells and roll-ups, feature pages and their
+pictures, junit.xml, and run-vs-run comparison."""
+import hashlib
+import json
+import re
+import xml.etree.ElementTree as ET
+from html.parser import HTMLParser
+from pathlib import Path
+
+import pytest
+from PIL import Image
+
+from conformance import results as cres
+from conformance.expectations import Expectation, Expectations
+from reports import ResultsError, compare_runs, format_comparison, write_all, write_compare_html
+from reports import statuses as st
+from reports.html import feature_page_name
+
+COLUMNS = [("numba", "numba"), ("moderngl", "llvmpipe"), ("moderngl", "softpipe")]
+
+FEATURES = {
+    "mesh.triangles": {"family": "core", "section": "Mesh representation", "description": "indexed triangle lists",
+                       "policy": {"check_color": True, "ssim_min": None, "reasons": "geometry: no bad pixel"}},
+    "depth.test": {"family": "core", "section": "Visibility", "description": "compare functions",
+                   "policy": {"check_depth": True, "reasons": "depth is exact"}},
+    "depth.precision": {"family": "core", "section": "Visibility", "description": "d16/d24/d32f",
+                        "policy": {"check_depth": True, "depth_relaxed_extra": 1.0 / 65535, "reasons": "one d16 step"}},
+    "texture.bilinear": {"family": "texture", "section": "Textures", "description": "bilinear",
+                         "policy": {"ssim_min": 0.97, "reasons": "perceptual"}},
+    "fog.linear": {"family": "fragment", "section": "Fog", "description": "linear fog", "policy": {"reasons": "fog"}},
+    "blend.alpha": {"family": "fragment", "section": "Transparency", "description": "straight alpha",
+                    "policy": {"reasons": "blend"}},
+}
+
+# (feature, backend, driver) -> list of (status, phase, ssim, bad_pixels); absent = not run.
+PLAN = {
+    ("mesh.triangles", "numba", "numba"): [("pass", "directed", 0.999, 0), ("pass", "generated", 0.998, 0),
+                                           ("pass", "generated", 0.9995, 0)],
+    ("mesh.triangles", "moderngl", "llvmpipe"): [("pass", "directed", 0.997, 0)],
+    ("mesh.triangles", "moderngl", "softpipe"): [("pass", "directed", 0.996, 0)],
+    ("depth.test", "numba", "numba"): [("pass", "directed", 1.0, 0), ("pass", "generated", 0.999, 0)],
+    ("depth.test", "moderngl", "llvmpipe"): [("pass", "directed", 1.0, 0)],
+    # depth.test on softpipe: not run (a partial run)
+    ("depth.precision", "numba", "numba"): [("pass", "directed", 0.995, 0)],
+    ("depth.precision", "moderngl", "llvmpipe"): [("pass", "directed", 0.99, 0), ("warn", "generated", 0.98, 0)],
+    ("depth.precision", "moderngl", "softpipe"): [("pass", "directed", 0.99, 0), ("fail", "generated", 0.91, 40),
+                                                  ("fail", "minimal", 0.93, 12)],
+    ("texture.bilinear", "numba", "numba"): [("unsupported", "directed", None, None)],
+    ("texture.bilinear", "moderngl", "llvmpipe"): [("pass", "directed", 0.99, 0), ("crash", "generated", None, None)],
+    ("texture.bilinear", "moderngl", "softpipe"): [("timeout", "directed", None, None)],
+    ("fog.linear", "numba", "numba"): [("fail", "directed", 0.8, 300), ("pass", "generated", 0.99, 0)],
+    ("fog.linear", "moderngl", "llvmpipe"): [("pass", "directed", 0.999, 0)],
+    ("fog.linear", "moderngl", "softpipe"): [("error", "directed", None, None)],
+    ("blend.alpha", "numba", "numba"): [("skip", "directed", None, None)],
+    ("blend.alpha", "moderngl", "llvmpipe"): [("pass", "directed", 0.97, 0)],
+    ("blend.alpha", "moderngl", "softpipe"): [("pass", "directed", 0.98, 0)],
+}
+
+HOSTILE_NAME = "<script>alert('x')</script>"
+
+
+def _png(path: Path, colour):
+    path.parent.mkdir(parents=True, exist_ok=True)
+    Image.new("RGB", (16, 16), colour).resize((128, 128), Image.NEAREST).save(path)
+
+
+def make_results(out: Path, plan=PLAN, seed=1, started="2024-05-01T10:00:00+00:00") -> Path:
+    """A results folder as the runner writes it (docs/results.md), with pictures for every
+    non-passing example and the scene JSON of every example."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    run = {"started": started, "finished": started, "duration_s": 12.5, "argv": ["run", "--seed", str(seed)],
+           "seed": seed, "examples": 2, "size": 16, "timeout_s": 60.0, "features": list(FEATURES),
+           "host": "testhost", "platform": "Linux-test", "reference": {"compilations": 3},
+           "versions": {"python": "3.11.7", "pipeline-conformance": "0.1.0", "numpy": "1.26.0"},
+           "columns": [{"backend": b, "driver": d, "spec": b,
+                        "describe": {"driver": d, "renderer": f"{d} renderer", "version": "4.5 (Core Profile) Mesa"},
+                        "precision": {"subpixel_bits": 4 if d == "softpipe" else 8, "depth_formats": ["d16", "d24"]},
+                        "unavailable": ""} for b, d in COLUMNS]}
+    records = []
+    for (feature, backend, driver), examples in plan.items():
+        sub = f"artefacts/{feature}/{backend}-{driver}"
+        for i, (status, phase, ssim, bad) in enumerate(examples):
+            stem = hashlib.sha256(f"{feature}/{backend}/{driver}/{i}".encode()).hexdigest()[:16]
+            scene_rel = f"{sub}/{stem}.json"
+            scene_path = out / scene_rel
+            scene_path.parent.mkdir(parents=True, exist_ok=True)
+            scene_path.write_text(json.dumps({"target": {"width": 16, "height": 16},
+                                              "meta": {"feature": feature, "status": status,
+                                                       "name": HOSTILE_NAME}}))
+            arts = {"scene": scene_rel}
+            if status not in ("pass", "unsupported", "skip") or i == 0:
+                for kind, colour in (("reference", (200, 40, 40)), ("output", (40, 200, 40)),
+                                     ("diff", (250, 200, 0)), ("mask", (128, 128, 128))):
+                    rel = f"{sub}/{stem}.{kind}.png"
+                    _png(out / rel, colour)
+                    arts[kind] = rel
+            metrics = {} if ssim is None else {"ssim": ssim, "bad_pixels": bad, "bad_fraction": bad / 256,
+                                               "max_abs": 1 - ssim, "mean_abs": (1 - ssim) / 10, "psnr": 40.0}
+            replay = f"conformance replay {out.name}/{scene_rel} --backend {backend}" + (
+                f" --driver {driver}" if backend == "moderngl" else "")
+            records.append({"feature": feature, "backend": backend, "driver": driver,
+                            "scene_hash": stem * 4, "seed": seed, "phase": phase,
+                            "name": "minimal" if phase == "minimal" else f"example-{i}",
+                            "status": status, "reason": "" if status == "pass" else f"{status}: {bad} bad pixels",
+                            "score": float(bad or 0), "metrics": metrics, "artefacts": arts, "replay": replay,
+                            "timings": {"backend_s": 0.01, "reference_s": 0.02, "judge_s": 0.005},
+                            "time": started})
+    with open(out / cres.RESULTS, "w") as fh:
+        for r in records:
+            fh.write(json.dumps(r) + "\n")
+    cres.write_json_atomic(out / cres.RUN, run)
+    cres.write_json_atomic(out / cres.SUMMARY, cres.summarize(records, run))
+    return out
+
+
+class Cells(HTMLParser):
+    """The matrix as {(row id, column id): status}; row id is a feature id or 'family:NAME'."""
+
+    def __init__(self):
+        super().__init__()
+        self.cells, self.columns, self.row = {}, [], None
+        self.links, self.images = {}, []
+        self._cell = None
+
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        if tag == "th" and "data-column" in a:
+            self.columns.append(a["data-column"])
+        if tag == "tr" and "data-feature" in a:
+            self.row, self._col = a["data-feature"], 0
+        if tag == "tr" and "data-family" in a:
+            self.row, self._col = "family:" + a["data-family"], 0
+        if tag == "td" and "data-status" in a and self.row:
+            key = (self.row, self.columns[self._col])
+            self.cells[key] = (a["data-status"], a.get("class", ""))
+            self._cell, self._col = key, self._col + 1
+        if tag == "a" and self._cell:
+            self.links[self._cell] = a["href"]
+        if tag == "img":
+            self.images.append(a["src"])
+
+    def handle_endtag(self, tag):
+        if tag == "td":
+            self._cell = None
+
+
+def parse_html(path: Path) -> Cells:
+    p = Cells()
+    p.feed(path.read_text(encoding="utf-8"))
+    return p
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    out = make_results(tmp_path_factory.mktemp("reports") / "run")
+    write_all(out, features=FEATURES)
+    return out
+
+
+def test_every_cell_has_its_status_class(report):
+    cells = parse_html(report / "index.html").cells
+    cols = [f"{b}/{d}" for b, d in COLUMNS]
+    for fid in FEATURES:
+        for (b, d), col in zip(COLUMNS, cols):
+            plan = PLAN.get((fid, b, d))
+            expected = cres.worst(s for s, *_ in plan) if plan else st.NOT_RUN
+            status, cls = cells[(fid, col)]
+            assert status == expected, (fid, col)
+            assert f"st-{expected}" in cls.split()
+    assert cells[("depth.test", "moderngl/softpipe")][0] == "not-run"
+    assert cells[("texture.bilinear", "moderngl/llvmpipe")][0] == "crash"
+
+
+def test_family_rollup_is_worst_child(report):
+    cells = parse_html(report / "index.html").cells
+    expected = {("core", "numba/numba"): "pass", ("core", "moderngl/llvmpipe"): "warn",
+                ("core", "moderngl/softpipe"): "fail", ("texture", "numba/numba"): "unsupported",
+                ("texture", "moderngl/llvmpipe"): "crash", ("texture", "moderngl/softpipe"): "timeout",
+                ("fragment", "numba/numba"): "fail", ("fragment", "moderngl/llvmpipe"): "pass",
+                ("fragment", "moderngl/softpipe"): "error"}
+    for (fam, col), status in expected.items():
+        assert cells[(f"family:{fam}", col)][0] == status, (fam, col)
+
+
+def test_rollup_matches_results_worst_and_orders_expectation_statuses():
+    for combo in (["pass", "warn"], ["pass", "fail", "timeout"], ["skip", "unsupported"], ["crash", "error"],
+                  ["skip", "pass"], ["unsupported"]):
+        assert st.rollup(combo) == cres.worst(combo)
+    assert st.rollup(["pass", "expected-fail"]) == "expected-fail"
+    assert st.rollup(["expected-fail", "fail"]) == "fail"
+    assert st.rollup(["unexpected-pass", "warn", "flake"]) == "unexpected-pass"
+    assert st.rollup(["not-run", "pass"]) == "pass"
+    assert st.rollup(["not-run"]) == "not-run"
+
+
+def test_conformance_percentage_per_column(report):
+    text = (report / "index.html").read_text()
+    # numba: judged = mesh, depth.test, depth.precision, fog (fail) -> 3/4; texture unsupported, blend skip.
+    head = re.search(r'data-column="numba/numba"[^>]*>.*?<span class="conf">([^<]*)<small>([^<]*)</small>',
+                     text, re.S)
+    assert head.group(1).strip() == "75%" and head.group(2).strip() == "3/4"
+    softpipe = re.search(r'data-column="moderngl/softpipe"[^>]*>.*?<span class="conf">([^<]*)<small>([^<]*)</small>',
+                         text, re.S)
+    assert softpipe.group(2).strip() == "2/5"   # depth.test not run: not judged
+
+
+def test_cells_link_to_feature_pages_with_pictures(report):
+    html = parse_html(report / "index.html")
+    link = html.links[("depth.precision", "moderngl/softpipe")]
+    assert link == feature_page_name("depth.precision", "moderngl", "softpipe")
+    page = report / link
+    assert page.exists()
+    feature = parse_html(page)
+    assert feature.images, "the failing page shows pictures"
+    for src in feature.images:
+        assert not src.startswith(("/", "file:", "http")), src          # relative: the folder can move
+        assert (page.parent / src).resolve().is_file(), src
+    text = page.read_text()
+    for kind in ("reference", "output", "diff", "mask"):
+        assert f".{kind}.png" in text
+    assert "conformance replay" in text and "--driver softpipe" in text
+    assert "Minimal failing scene" in text and "&lt;script&gt;" in text and HOSTILE_NAME not in text
+    assert "one d16 step" in text                   # the policy's reason
+    assert (report / "features" / "plots").is_dir()
+    assert ("depth.test", "moderngl/softpipe") not in html.links   # not run: nothing to link
+
+
+def test_feature_page_for_every_row(report):
+    summary = json.loads((report / "summary.json").read_text())
+    for row in summary["rows"]:
+        assert (report / feature_page_name(row["feature"], row["backend"], row["driver"])).is_file()
+    examples = (report / feature_page_name("fog.linear", "numba", "numba")).read_text()
+    assert examples.count('<tr><td class="num">') == 2      # one table row per example
+
+
+def test_run_page_has_identities_and_versions(report):
+    text = (report / "run.html").read_text()
+    for needle in ("softpipe renderer", "subpixel_bits", "numpy", "1.26.0", "testhost", "conformance run --seed 1"):
+        assert needle in text, needle
+
+
+def test_no_network_assets(report):
+    for page in [report / "index.html", report / "run.html", *(report / "features").glob("*.html")]:
+        text = page.read_text()
+        assert not re.search(r'(src|href)="(https?:)?//', text), page
+
+
+def test_junit(report):
+    root = ET.parse(report / "junit.xml").getroot()
+    cases = root.findall(".//testcase")
+    assert len(cases) == len(PLAN)                       # one per feature × column that ran
+    assert int(root.get("tests")) == len(PLAN)
+    by = {(c.get("classname"), c.get("name")): c for c in cases}
+    fail = by[("conformance.moderngl.softpipe", "depth.precision")]
+    failure = fail.find("failure")
+    assert failure is not None and failure.get("type") == "fail"
+    assert "conformance replay" in failure.get("message") and "40 bad px" in failure.get("message")
+    assert by[("conformance.moderngl.llvmpipe", "texture.bilinear")].find("failure").get("type") == "crash"
+    assert by[("conformance.moderngl.softpipe", "texture.bilinear")].find("failure").get("type") == "timeout"
+    assert by[("conformance.moderngl.softpipe", "fog.linear")].find("error") is not None
+    assert by[("conformance.numba.numba", "texture.bilinear")].find("skipped") is not None
+    assert by[("conformance.numba.numba", "blend.alpha")].find("skipped") is not None
+    assert len(list(by[("conformance.numba.numba", "mesh.triangles")])) == 0   # a plain pass
+    assert int(root.get("failures")) == 4 and int(root.get("errors")) == 1 and int(root.get("skipped")) == 2
+    suites = root.findall("testsuite")
+    assert [s.get("name") for s in suites] == ["conformance.numba.numba", "conformance.moderngl.llvmpipe",
+                                               "conformance.moderngl.softpipe"]
+
+
+def test_expectations_at_report_time(tmp_path):
+    out = make_results(tmp_path / "run")
+    exp = Expectations([Expectation("depth.precision", "fail", driver="softpipe", reason="4 subpixel bits"),
+                        Expectation("mesh.triangles", "fail", backend="numba", reason="stale")])
+    write_all(out, features=FEATURES, expectations=exp)
+    cells = parse_html(out / "index.html").cells
+    assert cells[("depth.precision", "moderngl/softpipe")][0] == "expected-fail"
+    assert cells[("mesh.triangles", "numba/numba")][0] == "unexpected-pass"
+    root = ET.parse(out / "junit.xml").getroot()
+    by = {(c.get("classname"), c.get("name")): c for c in root.findall(".//testcase")}
+    xf = by[("conformance.moderngl.softpipe", "depth.precision")]
+    assert xf.find("failure") is None and "4 subpixel bits" in xf.find("system-out").text
+    assert by[("conformance.numba.numba", "mesh.triangles")].find("failure").get("type") == "unexpected-pass"
+
+
+def test_registry_is_optional(tmp_path):
+    """Without feature metadata the report still renders, grouping by the id's family."""
+    out = make_results(tmp_path / "run")
+    write_all(out)
+    cells = parse_html(out / "index.html").cells
+    assert cells[("family:texture", "moderngl/llvmpipe")][0] == "crash"
+
+
+def test_interrupted_run_without_summary(tmp_path):
+    out = make_results(tmp_path / "run")
+    (out / "summary.json").unlink()
+    with open(out / "results.jsonl", "a") as fh:
+        fh.write('{"feature": "cut sho')                      # a line cut short by a kill
+    write_all(out, features=FEATURES)
+    text = (out / "index.html").read_text()
+    assert "summary.json is missing" in text
+
+
+def _plan_with(changes: dict, drop=(), add=None):
+    plan = {k: list(v) for k, v in PLAN.items() if k not in drop}
+    plan.update(changes)
+    plan.update(add or {})
+    return plan
+
+
+def test_compare_runs_categories(tmp_path):
+    a = make_results(tmp_path / "a")
+    b = make_results(tmp_path / "b", plan=_plan_with(
+        {("mesh.triangles", "numba", "numba"): [("fail", "directed", 0.9, 20)],           # regression
+         ("fog.linear", "numba", "numba"): [("pass", "directed", 0.99, 0)],               # fix
+         ("blend.alpha", "moderngl", "llvmpipe"): [("pass", "directed", 0.90, 0)]},       # ssim moved
+        drop=[("blend.alpha", "moderngl", "softpipe")],                                   # removed
+        add={("depth.test", "moderngl", "softpipe"): [("pass", "directed", 1.0, 0)]}))    # new
+    result = compare_runs(a, b)
+    keys = {cat: {(e["feature"], e["column"]) for e in result[cat]} for cat in
+            ("regressions", "fixes", "new", "removed", "changed_metrics")}
+    assert keys["regressions"] == {("mesh.triangles", "numba/numba")}
+    assert keys["fixes"] == {("fog.linear", "numba/numba")}
+    assert keys["new"] == {("depth.test", "moderngl/softpipe")}
+    assert keys["removed"] == {("blend.alpha", "moderngl/softpipe")}
+    assert keys["changed_metrics"] == {("blend.alpha", "moderngl/llvmpipe")}
+    assert result["regressions"][0]["before"] == "pass" and result["regressions"][0]["after"] == "fail"
+    text = format_comparison(result)
+    assert "regressions (1):" in text and "pass → fail" in text and "mesh.triangles" in text
+    page = write_compare_html(result, tmp_path / "cmp" / "compare.html")
+    html = page.read_text()
+    assert "mesh.triangles" in html and 'id="regressions"' in html
+    same = compare_runs(a, a)
+    assert all(same["counts"][c] == 0 for c in same["counts"]) and same["unchanged"] == len(PLAN)
+
+
+def test_small_metric_changes_are_not_reported(tmp_path):
+    a = make_results(tmp_path / "a")
+    b = make_results(tmp_path / "b", plan=_plan_with(
+        {("blend.alpha", "moderngl", "llvmpipe"): [("pass", "directed", 0.975, 0)],       # < SSIM_CHANGE
+         ("depth.precision", "moderngl", "softpipe"): [("fail", "generated", 0.91, 42)]}))  # 40 -> 42 px
+    assert compare_runs(a, b)["changed_metrics"] == []
+
+
+@pytest.mark.parametrize("damage, message", [
+    (lambda d: (d / "summary.json").write_text("{not json"), "summary.json: not valid JSON"),
+    (lambda d: (d / "summary.json").write_text('{"schema": "other/9", "rows": []}'), "schema is 'other/9'"),
+    (lambda d: (d / "summary.json").write_text('{"schema": "conformance-results/1", "rows": [{"feature": "x"}]}'),
+     "rows[0]: 'backend' missing"),
+    (lambda d: [p.unlink() for p in (d / "summary.json", d / "results.jsonl")], "not a results folder"),
+])
+def test_malformed_folder_is_one_line_error(tmp_path, damage, message):
+    good = make_results(tmp_path / "good")
+    bad = make_results(tmp_path / "bad")
+    damage(bad)
+    with pytest.raises(ResultsError) as info:
+        compare_runs(good, bad)
+    assert message in str(info.value) and "\n" not in str(info.value)
+    assert isinstance(info.value, ValueError)
+
+
+def test_missing_folder_is_an_error(tmp_path):
+    with pytest.raises(ResultsError, match="no such results folder"):
+        compare_runs(tmp_path / "nope", tmp_path / "nope")
+
+
+def test_feature_metadata_from_objects_registry_and_fallback(monkeypatch):
+    from types import SimpleNamespace
+
+    from conformance.compare import Policy
+    from reports import catalogue
+
+    feat = SimpleNamespace(id="fog.exp", family="fragment", section="Fog", description="exp fog",
+                           policy=Policy(ssim_min=0.9, reasons="perceptual"))
+    meta = catalogue.normalise("fog.exp", feat)
+    assert meta["policy"]["ssim_min"] == 0.9 and meta["policy"]["reasons"] == "perceptual" and meta["known"]
+    fake = [SimpleNamespace(id=i, family=fam, section="S", description="", policy=None)
+            for i, fam in (("texture.wrap", "texture"), ("mesh.fan", "core"), ("mesh.strip", "core"))]
+    import conformance.features as registry
+    monkeypatch.setattr(registry, "all_features", lambda: fake)
+    metas = catalogue.feature_metadata(["texture.wrap", "weird.thing", "mesh.strip", "mesh.fan"])
+    assert list(metas) == ["mesh.fan", "mesh.strip", "texture.wrap", "weird.thing"]   # catalogue order
+    assert metas["weird.thing"]["family"] == "other" and not metas["weird.thing"]["known"]
+
+    def broken():
+        raise ImportError("conformance.features.core is being written")
+    monkeypatch.setattr(registry, "all_features", broken)
+    metas = catalogue.feature_metadata(["texture.wrap", "mesh.fan"])
+    assert [m["family"] for m in metas.values()] == ["core", "texture"]
