@@ -77,9 +77,11 @@ def _short(value):
 
 def _row_width(rows):
     """3 or 4: the column count of a position table (4 when it cannot be told; _array then says why)."""
+    shape = np.shape(rows) if isinstance(rows, np.ndarray) else None
+    if shape is not None and len(shape) == 2:
+        return 3 if shape[1] == 3 else 4
     try:
-        first = rows[0]
-        return 3 if len(first) == 3 else 4
+        return 3 if len(rows[0]) == 3 else 4
     except (TypeError, IndexError, KeyError):
         return 4
 
@@ -241,7 +243,11 @@ class Mesh:
     def _validate(self, path):
         s = object.__setattr__
         width = _row_width(self.positions)
-        s(self, "positions", _array(f"{path}.positions", self.positions, shape=(None, width)))
+        positions = self.positions
+        if not isinstance(positions, np.ndarray) and not isinstance(positions, str) and hasattr(
+                positions, "__len__") and len(positions) == 0:
+            positions = np.zeros((0, 4))     # an empty mesh is valid and draws nothing
+        s(self, "positions", _array(f"{path}.positions", positions, shape=(None, width)))
         n = self.positions.shape[0]
         if n > MAX_VERTICES:
             raise SceneError(f"{path}.positions", f"{n} vertices exceeds {MAX_VERTICES}")

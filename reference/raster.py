@@ -69,57 +69,64 @@ def _depth_pass(func, d, m, beta):
 
 
 def _shade_phong(att, t):
-    """Per-sample Phong: interpolated N renormalised, P and C interpolated (spec §Lighting)."""
-    C, N, P = att[:, :4], att[:, 4:7], att[:, 7:10]
+    """Per-sample Phong: interpolated N renormalised, P and C interpolated (spec §Lighting).
+    att is (10, S): RGBA, normal, position."""
+    C, N, P = att[:4], att[4:7], att[7:10]
     N = lighting.normalize(jnp, N)
     V = -lighting.normalize(jnp, P)
     ka, kd, ks, h = t["mat"][0], t["mat"][1], t["mat"][2], t["mat"][3]
 
     def body(i, acc):
-        return acc + lighting.one_light(jnp, P, N, V, C[:, :3], t["lkind"][i], t["lvec"][i],
+        return acc + lighting.one_light(jnp, P, N, V, C[:3], t["lkind"][i], t["lvec"][i],
                                         t["lcol"][i], kd, ks, h)
 
-    rgb = lax.fori_loop(0, t["nl"], body, C[:, :3] * ka)
-    return jnp.concatenate([jnp.clip(rgb, 0.0, 1.0), C[:, 3:4]], axis=1)
+    rgb = lax.fori_loop(0, t["nl"], body, C[:3] * ka)
+    return jnp.concatenate([jnp.clip(rgb, 0.0, 1.0), C[3:4]], axis=0)
 
 
 def _step(env, xs, ys, carry, t):
     """Fold one triangle into the buffers of every candidate.
 
-    carry = (ideal colour (S,4), ideal stored depth (S,), ideal raw depth (S,),
-             other candidates' colour (K-1,S,4), their stored depth (K-1,S)); only the ideal's
-    buffers carry derivatives.
+    carry = (ideal colour (4,S), ideal raw depth (S,), other candidates' colour (4,K-1,S),
+             every candidate's stored depth (K,S)); only the first two carry derivatives.
     """
-    color0, dq0, dr0, color_r, dq_r = carry
+    color0, dr0, color_r, dq = carry
     cc, cd = t["clear_c"], t["clear_d"]
-    color0 = jnp.where(cc, env["clear_color"], color0)
-    color_r = jnp.where(cc, env["clear_color"], color_r)
-    dq0 = jnp.where(cd, env["clear_dq"], dq0)
-    dq_r = jnp.where(cd, env["clear_dq"], dq_r)
+    clear = env["clear_color"]
+    color0 = jnp.where(cc, clear[:, None], color0)
+    color_r = jnp.where(cc, clear[:, None, None], color_r)
+    dq = jnp.where(cd, env["clear_dq"], dq)
     dr0 = jnp.where(cd, env["clear_depth"], dr0)
 
     cr, det = _exact_edges(t["V"], t["cr"], t["det"])
     sgn = jnp.sign(lax.stop_gradient(det))
-    abc = sgn * cr                                                     # row i: λ_i ∝ a x + b y + c
-    a, b = abc[:, 0], abc[:, 1]
-    off = env["offsets"] * t["delta"]                                  # (K, 2) sample moves
-    e0 = a[:, None] * xs[None, :] + b[:, None] * ys[None, :] + abc[:, 2:3]          # (3, S)
-    e = e0[:, None, :] + (a[:, None] * off[None, :, 0] + b[:, None] * off[None, :, 1])[:, :, None]
-    # top-left rule in window space (y down): a sample on edge i counts if the interior lies to
-    # the edge's right (a > 0: a left edge) or the edge is horizontal with the interior below.
-    tie = (a > 0) | ((a == 0) & (b > 0))
-    inside = jnp.all(jnp.where(tie[:, None, None], e >= 0, e > 0), axis=0) & t["valid"]   # (K, S)
-
+    abc = sgn * cr                                     # row i: λ_i ∝ a x + b y + c (window px)
     adet = jnp.where(t["valid"], jnp.abs(det), 1.0)
-    # z_ndc = Σ u_i z_i and 1/w = Σ u_i with u_i = q_i e_i/|det|: both linear in window space.
-    qa = t["q"][:, None] * abc / adet                                  # (3, 3)
-    lz = jnp.sum(qa * t["z"][:, None], axis=0)
-    zn0 = lz[0] * xs + lz[1] * ys + lz[2]
-    zn = zn0[None, :] + (lz[0] * off[:, 0] + lz[1] * off[:, 1])[:, None]              # (K, S)
+    off = env["offsets"] * t["delta"]                  # (K, 2) sample moves of the candidates
+    ox, oy = off[:, 0:1], off[:, 1:2]
+    # Written edge by edge with scalar coefficients: XLA fuses this far better than (3, K, S).
+    inside = t["valid"]
+    e0 = []
+    lz = [0.0, 0.0, 0.0]                               # z_ndc = Σ u_i z_i, u_i = q_i e_i/|det|
+    lw = [0.0, 0.0, 0.0]                               # 1/w = Σ u_i
+    for i in range(3):
+        a, b, c = abc[i, 0], abc[i, 1], abc[i, 2]
+        ei = a * xs + b * ys + c                                       # (S,) at the samples
+        e = ei[None, :] + (a * ox + b * oy)                            # (K, S) at moved samples
+        # top-left rule in window space (y down): a sample on edge i counts if the interior
+        # lies to the edge's right (a > 0: a left edge) or the edge is horizontal with the
+        # interior below (a = 0, b > 0).
+        tie = (a > 0) | ((a == 0) & (b > 0))
+        inside = inside & ((e > 0) | (tie & (e == 0)))
+        e0.append(ei)
+        w = t["q"][i] / adet
+        for j, coef in enumerate((a, b, c)):
+            lz[j] = lz[j] + w * t["z"][i] * coef
+            lw[j] = lw[j] + w * coef
+    zn = (lz[0] * xs + lz[1] * ys + lz[2])[None, :] + (lz[0] * ox + lz[1] * oy)       # (K, S)
 
     def w_depth():
-        lw = jnp.sum(qa, axis=0)
-        inv_w = (lw[0] * xs + lw[1] * ys + lw[2])[None, :] + (lw[0] * off[:, 0] + lw[1] * off[:, 1])[:, None]
+        inv_w = (lw[0] * xs + lw[1] * ys + lw[2])[None, :] + (lw[0] * ox + lw[1] * oy)
         inv_w = jnp.where(inv_w > 0, inv_w, 1.0)
         wn, wf = env["w_range"][0], env["w_range"][1]
         return jnp.clip((1.0 / inv_w - wn) / (wf - wn), 0.0, 1.0)
@@ -129,18 +136,18 @@ def _step(env, xs, ys, carry, t):
     frag = inside & (zn >= -mclip) & (zn <= 1.0 + mclip)              # 0 ≤ z ≤ w (w > 0 by coverage)
 
     def draw(state):
-        color0, dq0, dr0, color_r, dq_r = state
-        u0 = t["q"][:, None] * jnp.maximum(e0, 0.0)                    # at the unmoved sample
-        su = jnp.sum(u0, axis=0)
-        bary = u0 / jnp.where(su > 0, su, 1.0)
-        att = jnp.einsum("is,ia->sa", bary, t["attrs"])                # perspective-correct
+        color0, dr0, color_r, dq = state
+        u0 = [t["q"][i] * jnp.maximum(e0[i], 0.0) for i in range(3)]  # at the unmoved sample
+        su = u0[0] + u0[1] + u0[2]
+        inv = 1.0 / jnp.where(su > 0, su, 1.0)
+        bary = [u * inv for u in u0]                                   # perspective-correct
+        att = sum(t["attrs"][i][:, None] * bary[i][None, :] for i in range(3))   # (10, S)
         col = lax.switch(t["shade"], [
-            lambda: att[:, :4],
-            lambda: jnp.broadcast_to(t["attrs"][2, :4], att[:, :4].shape),
+            lambda: att[:4],
+            lambda: jnp.broadcast_to(t["attrs"][2, :4, None], att[:4].shape),
             lambda: _shade_phong(att, t),
         ])
         dq_in = _quantize(env, lax.stop_gradient(depth))
-        dq = jnp.concatenate([dq0[None], dq_r], axis=0)
         step = lax.cond(env["depth_code"] == 3,
                         lambda: quantize.ulp32(jnp, jnp.maximum(dq_in, dq)),
                         lambda: jnp.full_like(dq, env["depth_step"]))
@@ -148,13 +155,12 @@ def _step(env, xs, ys, carry, t):
         ok = _depth_pass(t["func"], dq_in - dq, beta * env["depth_ulps"] * step, beta)
         ok = frag & (~t["test"] | ok)
         wr = ok & t["write"]
-        color0 = jnp.where(ok[0][:, None], col, color0)
+        color0 = jnp.where(ok[0][None], col, color0)
         dr0 = jnp.where(wr[0], depth[0], dr0)
-        color_r = jnp.where(ok[1:, :, None], lax.stop_gradient(col)[None], color_r)
-        dq = jnp.where(wr, dq_in, dq)
-        return color0, dq[0], dr0, color_r, dq[1:]
+        color_r = jnp.where(ok[None, 1:], lax.stop_gradient(col)[:, None], color_r)
+        return color0, dr0, color_r, jnp.where(wr, dq_in, dq)
 
-    state = (color0, dq0, dr0, color_r, dq_r)
+    state = (color0, dr0, color_r, dq)
     return lax.cond(jnp.any(frag), draw, lambda s: s, state), None
 
 
@@ -180,16 +186,16 @@ def _samples(env, th, tw):
 def tile_program(tri, env, th, tw):
     """Render one tile of samples for every candidate, plus the ideal's sensitivities.
 
-    Returns color (K,S,4), depth as stored (K,S), and the tangents of the ideal's unquantised
-    colour (D,S,4) and depth (D,S) along the D tangent directions of `env`.
+    Returns color (4,K,S), depth as stored (K,S), and the tangents of the ideal's unquantised
+    colour (D,4,S) and depth (D,S) along the D tangent directions.
     """
     _TRACES[0] += 1
     xs, ys = _samples(env, th, tw)
     K = env["offsets"].shape[0]
     S = th * tw
-    init = (jnp.broadcast_to(env["clear_color"], (S, 4)), jnp.full((S,), env["clear_dq"]),
-            jnp.full((S,), env["clear_depth"]),
-            jnp.broadcast_to(env["clear_color"], (K - 1, S, 4)), jnp.full((K - 1, S), env["clear_dq"]))
+    clear = env["clear_color"]
+    init = (jnp.broadcast_to(clear[:, None], (4, S)), jnp.full((S,), env["clear_depth"]),
+            jnp.broadcast_to(clear[:, None, None], (4, K - 1, S)), jnp.full((K, S), env["clear_dq"]))
 
     def run(V, attrs, z):
         rows = dict(tri, V=V, attrs=attrs, z=z)
@@ -212,8 +218,7 @@ def tile_program(tri, env, th, tw):
         return jax.jvp(run, (V, attrs, z), (dV, dA, dZ))
 
     primal, tangent = jax.vmap(jvp, out_axes=(None, 0))(tV, tA, tZ)
-    color0, dq0, _, color_r, dq_r = primal
-    tcolor, _, tdepth, _, _ = tangent
-    color = jnp.concatenate([color0[None], color_r], axis=0)
-    dq = jnp.concatenate([dq0[None], dq_r], axis=0)
+    color0, _, color_r, dq = primal
+    tcolor, tdepth, _, _ = tangent
+    color = jnp.concatenate([color0[:, None], color_r], axis=1)        # (4, K, S)
     return color, dq, tcolor, tdepth

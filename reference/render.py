@@ -18,7 +18,7 @@ from . import ambiguity, quantize, raster
 from .expectation import Expectation
 from .triangle_setup import SnapModel, bucket, build_table, pad_rows
 
-TILE = 128
+TILE = 64
 
 
 def compilation_count() -> int:
@@ -85,9 +85,9 @@ def render(scene: Scene, precision: Precision | None = None) -> Expectation:
         rows = pad_rows(table, index, size)
         out = raster.tile_program(rows, dict(env, x0=np.float64(x0), y0=np.float64(y0)), th=th, tw=tw)
         c, d, tc, td = (np.asarray(o) for o in out)
-        color_s[:, y0:y0 + th, x0:x0 + tw] = c.reshape(Kc, th, tw, 4)
+        color_s[:, y0:y0 + th, x0:x0 + tw] = c.reshape(4, Kc, th, tw).transpose(1, 2, 3, 0)
         depth_s[:, y0:y0 + th, x0:x0 + tw] = d.reshape(Kc, th, tw)
-        tcol_s[:, y0:y0 + th, x0:x0 + tw] = tc.reshape(3, th, tw, 4)
+        tcol_s[:, y0:y0 + th, x0:x0 + tw] = tc.reshape(3, 4, th, tw).transpose(0, 2, 3, 1)
         tdep_s[:, y0:y0 + th, x0:x0 + tw] = td.reshape(3, th, tw)
     t_raster = time.perf_counter()
 

@@ -145,12 +145,16 @@ def compare_runs(dir_a, dir_b) -> dict:
 def _metrics_text(e: dict) -> str:
     wa, wb = e.get("before_worst") or {}, e.get("after_worst") or {}
     parts = []
+    one_side = "before" not in e or "after" not in e
     for name, fmt in (("ssim", "{:.4f}"), ("bad_pixels", "{:g}")):
         if name in wa or name in wb:
             va = fmt.format(wa[name]) if name in wa else "–"
             vb = fmt.format(wb[name]) if name in wb else "–"
             label = "worst ssim" if name == "ssim" else "bad px"
-            parts.append(f"{label} {va} → {vb}" if va != vb else f"{label} {vb}")
+            if one_side:
+                parts.append(f"{label} {vb if 'after' in e else va}")
+            else:
+                parts.append(f"{label} {va} → {vb}" if va != vb else f"{label} {vb}")
     return ", ".join(parts)
 
 

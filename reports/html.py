@@ -18,6 +18,7 @@ from conformance.expectations import is_unexpected
 from reports import statuses as st
 from reports.catalogue import feature_metadata
 from reports.load import Results, load_results
+from reports.plots import draw_plots, plot_series
 
 TEMPLATES = Path(__file__).parent / "templates"
 FEATURES_DIR = "features"
@@ -310,49 +311,6 @@ def build_feature_page(res: Results, key: tuple, meta: dict, plot_rel) -> dict:
 
 # ---------------------------------------------------------------- the plot
 
-def write_plot(records: list, path: Path, ssim_min=None) -> bool:
-    """SSIM and max-abs-error histograms over the examples (passing green, others red).
-    Returns False (and writes nothing) when no example has either metric."""
-    series = {"ssim": ([], []), "max_abs": ([], [])}
-    for r in records:
-        m = r.get("metrics") or {}
-        ok = r.get("status") in ("pass", "warn")
-        for name, (good, bad) in series.items():
-            v = m.get(name)
-            if isinstance(v, (int, float)) and not isinstance(v, bool) and v == v and abs(v) != float("inf"):
-                (good if ok else bad).append(float(v))
-    if not any(good or bad for good, bad in series.values()):
-        return False
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-    from matplotlib.ticker import MaxNLocator
-    fig = Figure(figsize=(7.2, 2.3), dpi=100)
-    FigureCanvasAgg(fig)
-    titles = {"ssim": "worst-channel SSIM per example (1 = identical)",
-              "max_abs": "max absolute colour error per example"}
-    for i, (name, (good, bad)) in enumerate(series.items()):
-        ax = fig.add_subplot(1, 2, i + 1)
-        data = [d for d in (good, bad) if d]
-        colours = [c for d, c in ((good, "#3d9a48"), (bad, "#d2463c")) if d]
-        labels = [lab for d, lab in ((good, "pass/warn"), (bad, "other")) if d]
-        if data:
-            lo = min(min(d) for d in data)
-            hi = max(max(d) for d in data)
-            if hi - lo < 1e-9:
-                lo, hi = lo - 0.005, hi + 0.005
-            ax.hist(data, bins=20, range=(lo, hi), stacked=True, color=colours, label=labels)
-            ax.legend(fontsize=7, frameon=False)
-        if name == "ssim" and isinstance(ssim_min, (int, float)):
-            ax.axvline(ssim_min, color="#333", linestyle="--", linewidth=1)
-        ax.set_title(titles[name], fontsize=8)
-        ax.tick_params(labelsize=7)
-        ax.set_ylabel("examples", fontsize=7)
-        ax.yaxis.set_major_locator(MaxNLocator(integer=True))
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, format="png")
-    return True
-
 
 # ---------------------------------------------------------------- run page
 
@@ -411,17 +369,17 @@ def write_html(out_dir, features: dict | None = None, expectations=None, plots: 
     _write(out / "run.html", env.get_template("run.html").render(page="run", root="", info=build_run_page(res),
                                                                   **common))
     written.append("run.html")
+    plot_rels = {}
+    if plots:
+        jobs = [(plot_series(res.records.get(key, [])), str(out / f"{PLOTS_DIR}/{Path(page).stem}.png"),
+                 ((metas.get(key[0]) or {}).get("policy") or {}).get("ssim_min")) for key, page in pages.items()]
+        for key, page, drawn in zip(pages, pages.values(), draw_plots(jobs)):
+            if drawn:
+                plot_rels[key] = f"{PLOTS_DIR}/{Path(page).stem}.png"
+                written.append(plot_rels[key])
     for key, page in pages.items():
         meta = metas.get(key[0])
-        plot_rel = None
-        if plots:
-            plot_rel = f"{PLOTS_DIR}/{Path(page).stem}.png"
-            policy = (meta or {}).get("policy") or {}
-            if write_plot(res.records.get(key, []), out / plot_rel, policy.get("ssim_min")):
-                written.append(plot_rel)
-            else:
-                plot_rel = None
-        model = build_feature_page(res, key, meta, plot_rel)
+        model = build_feature_page(res, key, meta, plot_rels.get(key))
         _write(out / page, env.get_template("feature.html").render(page="feature", root="../", f=model, **common))
         written.append(page)
     return written

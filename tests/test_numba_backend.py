@@ -134,7 +134,7 @@ def test_shared_diagonal_through_centres_goes_to_the_left_edge(nb):
     i = np.arange(n)
     assert ur[i, i].all() and not ll[i, i].any()
     assert (ur.astype(int) + ll.astype(int) == 1).all()
-    # column > row strictly above the diagonal: upper-right only
+    # the upper-right triangle owns every pixel with column >= row, the diagonal included
     jj, ii = np.mgrid[0:n, 0:n]
     np.testing.assert_array_equal(ur, ii >= jj)
     # the planted bottom-right rule gives the diagonal to the other triangle

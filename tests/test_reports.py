@@ -387,3 +387,20 @@ def test_feature_metadata_from_objects_registry_and_fallback(monkeypatch):
     monkeypatch.setattr(registry, "all_features", broken)
     metas = catalogue.feature_metadata(["texture.wrap", "mesh.fan"])
     assert [m["family"] for m in metas.values()] == ["core", "texture"]
+
+
+def test_plots_in_worker_processes_and_cached(tmp_path):
+    from reports import plots
+    series = plots.plot_series([{"status": "pass", "metrics": {"ssim": 0.99, "max_abs": 0.01}},
+                                {"status": "fail", "metrics": {"ssim": 0.8, "max_abs": float("nan")}},
+                                {"status": "crash", "metrics": {}}])
+    assert series == {"ssim": [[0.99], [0.8]], "max_abs": [[0.01], []]}
+    jobs = [(series, tmp_path / f"p{i}.png", 0.9) for i in range(4)] + [
+        ({"ssim": [[], []], "max_abs": [[], []]}, tmp_path / "empty.png", None)]
+    assert plots.draw_plots(jobs, workers=2) == [True] * 4 + [False]
+    assert not (tmp_path / "empty.png").exists()
+    with Image.open(tmp_path / "p0.png") as img:
+        assert img.width > 300 and img.text[plots.KEY_FIELD] == plots.plot_key(series, 0.9)
+    before = (tmp_path / "p0.png").stat().st_mtime_ns
+    assert plots.draw_plots(jobs[:1], workers=1) == [True]
+    assert (tmp_path / "p0.png").stat().st_mtime_ns == before          # unchanged data: not redrawn

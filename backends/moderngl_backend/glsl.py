@@ -75,11 +75,8 @@ _LIGHT_TERM = """    {{
         vec3 L = {L};
         float nl = dot(N, L);
         vec3 R = 2.0 * nl * N - L;
-        float s = 0.0;
-        if (nl > 0.0) {{
-            float rv = max(0.0, dot(R, V));
-            s = (u_shininess == 0.0) ? 1.0 : ((rv > 0.0) ? pow(rv, u_shininess) : 0.0);
-        }}
+        float rv = max(0.0, dot(R, V));   // no N.L gate, as in the lecture's shader
+        float s = (u_shininess == 0.0) ? 1.0 : ((rv > 0.0) ? pow(rv, u_shininess) : 0.0);
         rgb += C * u_light_color[{i}] * (u_kd * max(0.0, nl)) + u_light_color[{i}] * (u_ks * s);
     }}
 """
@@ -131,7 +128,7 @@ in vec4 in_color;
     if key.shading in ("flat", "gouraud"):
         body.append("    v_rgba = vec4(shade(P, normalize(n_view), C.rgb), C.a);\n")
     elif key.shading == "phong":
-        body.append("    v_position_view = P;\n    v_normal_view = n_view;\n    v_color = C;\n")
+        body.append("    v_position_view = P;\n    v_normal_view = normalize(n_view);\n    v_color = C;\n")
     else:
         body.append("    v_color = C;\n")
     src.append("void main() {\n" + "".join(body) + "}\n")

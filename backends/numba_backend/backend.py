@@ -51,6 +51,7 @@ _DEPTH_KIND = {"none": 0, "d16": 1, "d24": 2, "d32f": 3}
 _DEPTH_SCALE = {1: 65535.0, 2: 16777215.0}
 
 F32 = np.float32
+PARALLEL_MIN_SAMPLES = 1 << 16   # tile-triangle pairs × 64 samples below which one thread rasterizes
 
 
 def _is_default(obj, f) -> bool:
@@ -124,14 +125,19 @@ class NumbaBackend:
         return CAPABILITIES
 
     def precision(self) -> Precision:
-        # shading_ulps: float32 lighting and interpolation are ~1e-6 relative, far below one
-        # 8-bit step, but they can tip a value sitting on a rounding boundary, and a
-        # supersampled RGBA8 target rounds twice (per sample, then after the resolve): 1 step.
-        # depth_ulps: the float32 plane z0 + l1·dz1 + l2·dz2 and float32 z/w per vertex are
-        # good to ~1 float32 ulp near z = 1, which is one d24 step; 2 covers a w-buffer's
-        # reciprocal too. Snapping error is the subpixel_bits' business, not this number's.
+        # shading_ulps: float32 lighting and perspective interpolation are ~1e-6 relative,
+        # far below one 8-bit step, but they can tip a value that sits on a rounding boundary,
+        # and a supersampled RGBA8 target rounds twice (per sample, then after the resolve),
+        # which is up to half a step more: 1 step. Measured against a float64 evaluation of
+        # the same snapped triangles: never more than 1 step apart.
+        # depth_ulps: depth is interpolated in float32 (z0 + l1·dz1 + l2·dz2, or 1/Σ l_i/w_i
+        # for a w-buffer) from float32 z/w per vertex. On triangles whose vertices sit exactly
+        # on the subpixel grid (so snapping plays no part) the stored value differed from the
+        # quantised exact depth by at most 3 steps of d24 in z mode and 4 in w mode (2^-24
+        # units for d32f: 3), d16 by at most 1. Snapping's own effect on depth belongs to
+        # subpixel_bits, not to this number.
         return Precision(subpixel_bits=K.SUBPIXEL_BITS, vertex_mantissa_bits=24, color_bits=8,
-                         shading_ulps=1.0, depth_ulps=2.0, derivative="quad",
+                         shading_ulps=1.0, depth_ulps=4.0, derivative="quad",
                          depth_formats=("d16", "d24", "d32f"))
 
     def close(self) -> None:
@@ -214,10 +220,18 @@ class NumbaBackend:
             tdraw = np.concatenate([np.full(o[0].shape[0], di, np.int64) for di, o in parts])
             n_tris += tdraw.shape[0]
             start, idx = K.bin_triangles(cols[5], ntx, nty)
-            K.rasterize(ws, hs, cols[0], cols[1], cols[2], cols[3], cols[4], cols[5], cols[6],
-                        cols[7], cols[8], cols[9], tdraw, start, idx, dint, dmat, lights,
-                        color, depth, color8, depth_kind, depth_mode, float(w_near), float(w_far),
-                        self._affine, self._renorm)
+            # small passes run on one thread: waking the pool costs more than it saves, and on
+            # a busy machine a parallel region can wait a whole scheduler slice for a worker
+            threads = numba.get_num_threads()
+            if idx.shape[0] * K.TILE * K.TILE < PARALLEL_MIN_SAMPLES:
+                numba.set_num_threads(1)
+            try:
+                K.rasterize(ws, hs, cols[0], cols[1], cols[2], cols[3], cols[4], cols[5],
+                            cols[6], cols[7], cols[8], cols[9], tdraw, start, idx, dint, dmat,
+                            lights, color, depth, color8, depth_kind, depth_mode, float(w_near),
+                            float(w_far), self._affine, self._renorm)
+            finally:
+                numba.set_num_threads(threads)
             t_rast += time.perf_counter() - t1
 
         frame = self._read_back(tg, color, depth, color8, depth_kind, k)

@@ -28,7 +28,8 @@ SUBPIXEL = 1 << SUBPIXEL_BITS          # fixed-point units per sample step
 HALF = SUBPIXEL >> 1                   # a sample centre sits half a step in
 TILE = 8                               # tile side in samples
 NVAR = 10                              # varyings: rgba, normal xyz, view position xyz
-MAX_POLY = 16                          # 3 vertices + one per clip plane fits in 9
+MAX_POLY = 16                          # polygon buffer: 3 vertices + one per clip plane = 9
+MAX_FAN = 7                            # triangles a clipped 9-gon fans into
 
 
 # ---------------------------------------------------------------- shading helpers
@@ -88,15 +89,13 @@ def shade(px, py, pz, nx, ny, nz, cr, cg, cb, ca, mat, lights):
             lx, ly, lz = normalize3(lights[li, 4] - px, lights[li, 5] - py, lights[li, 6] - pz)
         ndl = nx * lx + ny * ly + nz * lz
         diff = ndl if ndl > zero else zero
-        s = zero
-        if ndl > zero:
-            rx = two * ndl * nx - lx
-            ry = two * ndl * ny - ly
-            rz = two * ndl * nz - lz
-            rv = rx * vx + ry * vy + rz * vz
-            if not (rv > zero):
-                rv = zero
-            s = math.pow(rv, h)      # powf(0, 0) = 1, as the spec asks
+        rx = two * ndl * nx - lx
+        ry = two * ndl * ny - ly
+        rz = two * ndl * nz - lz
+        rv = rx * vx + ry * vy + rz * vz
+        if not (rv > zero):
+            rv = zero
+        s = math.pow(rv, h)          # no N.L gate, as in the lecture's shader; powf(0, 0) = 1
         lr = lights[li, 1]
         lg = lights[li, 2]
         lb = lights[li, 3]
@@ -113,7 +112,8 @@ def vertex_stage(pos, nrm, col, wv, proj, nmat, mat, lights, shading, clip, var)
     """Per vertex: p_clip = p · WV · P (float32 row vectors) and the varyings.
 
     unlit: var = C;  flat/gouraud: var = lit colour at the vertex;  phong: var = C, the
-    view-space normal (not normalised) and the view-space position.
+    unit view-space normal (the spec normalises every transformed normal; the interpolated
+    one is renormalised per sample) and the view-space position.
     """
     zero = np.float32(0.0)
     one = np.float32(1.0)
@@ -153,6 +153,7 @@ def vertex_stage(pos, nrm, col, wv, proj, nmat, mat, lights, shading, clip, var)
         nx = nrm[i, 0] * nmat[0, 0] + nrm[i, 1] * nmat[1, 0] + nrm[i, 2] * nmat[2, 0]
         ny = nrm[i, 0] * nmat[0, 1] + nrm[i, 1] * nmat[1, 1] + nrm[i, 2] * nmat[2, 1]
         nz = nrm[i, 0] * nmat[0, 2] + nrm[i, 1] * nmat[1, 2] + nrm[i, 2] * nmat[2, 2]
+        nx, ny, nz = normalize3(nx, ny, nz)
         if shading == 3:
             var[i, 0] = cr
             var[i, 1] = cg
@@ -165,7 +166,6 @@ def vertex_stage(pos, nrm, col, wv, proj, nmat, mat, lights, shading, clip, var)
             var[i, 8] = py
             var[i, 9] = pz
         else:
-            nx, ny, nz = normalize3(nx, ny, nz)
             r, g, b, a = shade(px, py, pz, nx, ny, nz, cr, cg, cb, ca, mat, lights)
             var[i, 0] = r
             var[i, 1] = g
@@ -256,7 +256,7 @@ def assemble(seq, topology, clip, var, ws, hs, cull, fill):
         cc = outcode(clip, c)
         if ca & cb & cc:
             continue                      # wholly outside one plane
-        bound[t] = 1 if (ca | cb | cc) == 0 else MAX_POLY - 2
+        bound[t] = 1 if (ca | cb | cc) == 0 else MAX_FAN
         total += bound[t]
 
     nv = var.shape[1]
@@ -322,6 +322,8 @@ def assemble(seq, topology, clip, var, ws, hs, cull, fill):
                     j = i + 1 if i + 1 < n else 0
                     di = plane_dist(poly[src, i, 0], poly[src, i, 1], poly[src, i, 2], poly[src, i, 3], plane)
                     dj = plane_dist(poly[src, j, 0], poly[src, j, 1], poly[src, j, 2], poly[src, j, 3], plane)
+                    if nout + 2 > MAX_POLY:
+                        break                      # only a numerically broken polygon gets here
                     if di >= zero:
                         for q in range(nc):
                             poly[dst, nout, q] = poly[src, i, q]
@@ -347,8 +349,8 @@ def assemble(seq, topology, clip, var, ws, hs, cull, fill):
                 n = nout
                 if n < 3:
                     break
-            if n < 3:
-                continue
+            if n < 3 or n > MAX_FAN + 2:
+                continue                           # (more than 9 vertices: not convex, drop)
         # project, viewport, snap
         ok = True
         for i in range(n):

@@ -250,3 +250,32 @@ def covered_area_px(scene: Scene, *, respect_cull=False) -> float:
 def max_triangle_area_px(scene: Scene) -> float:
     w, h = scene.target.width, scene.target.height
     return max((triangle_area_px(t, w, h) for _, _, t in clip_triangles(scene)), default=0.0)
+
+
+def min_abs_vertex_n_dot_l(scene: Scene) -> float:
+    """Smallest |N·L| over every lit draw's vertices and the pass's lights, in view space as the
+    spec computes it (normals by the inverse transpose, lights moved by the view matrix)."""
+    best = math.inf
+    for p in scene.passes:
+        view = np.asarray(p.view)
+        for d in p.draws:
+            if d.shading == "unlit" or d.mesh.normals is None or not p.lights:
+                continue
+            world = np.asarray(d.model, dtype=float)
+            for m in scene.node_matrices(d):
+                world = world @ np.asarray(m)
+            mv = world @ view
+            n = np.asarray(d.mesh.normals) @ g.normal_matrix(mv)
+            n /= np.linalg.norm(n, axis=1, keepdims=True)
+            pos = g.transform_points(d.mesh.positions, mv)
+            pos = pos[:, :3] / pos[:, 3:4]
+            for light in p.lights:
+                if light.type == "directional":
+                    ldir = -(np.asarray(light.direction) @ view[:3, :3])
+                    ldir = np.broadcast_to(ldir / np.linalg.norm(ldir), pos.shape)
+                else:
+                    lp = g.transform_points([light.position], view)[0]
+                    ldir = lp[:3] / lp[3] - pos
+                    ldir = ldir / np.linalg.norm(ldir, axis=1, keepdims=True)
+                best = min(best, float(np.abs(np.sum(n * ldir, axis=1)).min()))
+    return best

@@ -29,6 +29,10 @@ MIN_VISIBLE_AREA_PX = 2.0
 
 DEG = math.pi / 180.0
 
+# Flat and Gouraud strategies keep every vertex at least this far from edge-on to every light
+# (|N·L| ≥ 0.02, about 1.1°): the model's specular term switches off discontinuously at N·L = 0.
+MIN_VERTEX_N_DOT_L = 0.02
+
 
 # ---------------------------------------------------------------- policies
 
@@ -285,10 +289,13 @@ def _fan_strategy(draw, size):
 AFFINE_PROJECTION = g.orthographic(-1, 1, -1, 1, -1, 1)   # z in [-1, 1] so rotations stay inside
 
 
-def _marker_quad(color_tint=1.0):
-    """A quad [-0.3, 0.3]² at z = 0 with four different corner colours (orientation visible)."""
+def _marker_quad(color_tint=1.0, offset=(0.0, 0.0, 0.0)):
+    """A quad [-0.3, 0.3]² (+ offset) at z = offset z with four different corner colours, so that
+    orientation and mirroring are visible."""
     cols = [b.shade_of(c, color_tint) for c in (b.RED, b.GREEN, b.BLUE, b.YELLOW)]
-    return b.quad_mesh([(-0.3, -0.3, 0.0), (0.3, -0.3, 0.0), (0.3, 0.3, 0.0), (-0.3, 0.3, 0.0)], cols)
+    ox, oy, oz = offset
+    return b.quad_mesh([(ox - 0.3, oy - 0.3, oz), (ox + 0.3, oy - 0.3, oz), (ox + 0.3, oy + 0.3, oz),
+                        (ox - 0.3, oy + 0.3, oz)], cols)
 
 
 def _affine_directed(size):
@@ -380,10 +387,14 @@ def _affine_strategy(draw, size):
     split = draw(st.integers(0, len(ops)))
     model, view = _chain(ops[:split]), _chain(ops[split:])
     assume(abs(np.linalg.det((model @ view)[:3, :3])) > 0.05)
-    obj = draw(st.sampled_from(["cube", "quad"]))
-    m = b.cube_mesh() if obj == "cube" else _marker_quad()
+    obj = draw(st.sampled_from(["quad", "cube"]))          # shrinks to the 2-triangle quad
+    # the quad sits off the origin (x, y and z), so even a shrunk example whose chain is the
+    # identity leaves a translation in every matrix: a transposed matrix then shows
+    m = b.cube_mesh() if obj == "cube" else _marker_quad(offset=(0.2, 0.1, 0.3))
     pts = g.transform_points(m.positions, model @ view)
-    projection = _fit_box(pts if obj == "cube" else np.vstack([pts, g.transform_points([(0, 0, 0.3)], model @ view)]))
+    if obj == "quad":                                # give the flat quad a depth extent to fit
+        pts = np.vstack([pts, g.transform_points([(0.2, 0.1, 0.0)], model @ view)])
+    projection = _fit_box(pts)
     scene = b.make_scene(size, [b.make_draw(m, model=model)], view=view, projection=projection,
                          meta=_meta("transform.affine"))
     return _guard(scene)
@@ -1225,6 +1236,7 @@ def _light(draw):
 
 @st.composite
 def _lit_mesh(draw, kinds):
+    """A lit mesh of one of `kinds` (listed smallest first: hypothesis shrinks towards the first)."""
     kind = draw(st.sampled_from(kinds))
     if kind == "sphere":
         return b.sphere_mesh(draw(st.integers(3, 5)), draw(st.integers(4, 8)))
@@ -1265,6 +1277,10 @@ def _lit_strategy(draw, size, fid, shading, kinds, spec_lo=0.0):
     lights = draw(st.lists(_light(), min_size=1, max_size=4))
     scene = b.make_scene(size, [b.make_draw(m, model=model, material=draw(_material(spec_lo)), shading=shading)],
                          view=g.look_at(eye, (0, 0, 0)), projection=LIT_PROJECTION, lights=lights, meta=_meta(fid))
+    if shading in ("flat", "gouraud"):
+        # Lighting is discontinuous where N·L crosses 0 (the highlight is dropped for N·L ≤ 0): a
+        # vertex lit exactly edge-on makes the comparison a coin toss of float rounding.
+        assume(b.min_abs_vertex_n_dot_l(scene) >= MIN_VERTEX_N_DOT_L)
     return _guard(scene)
 
 
@@ -1373,13 +1389,13 @@ _feature("depth.precision", "Visibility", "d16/d24/d32f, z- versus w-buffer, z-f
          DEPTH_POLICY, _depth_precision_directed, lambda size: _depth_precision_strategy(size))
 _feature("light.phong", "Shading", "ambient, diffuse and specular terms; several lights; directional and point",
          LIT_POLICY, _light_directed,
-         lambda size: _lit_strategy(size, "light.phong", "phong", ["sphere", "patch"]))
+         lambda size: _lit_strategy(size, "light.phong", "phong", ["patch", "sphere"]))
 _feature("shade.flat", "Shading", "one shade per face",
          LIT_POLICY, _shade_flat_directed,
-         lambda size: _lit_strategy(size, "shade.flat", "flat", ["sphere", "patch", "strip", "fan", "triangles"]))
+         lambda size: _lit_strategy(size, "shade.flat", "flat", ["triangles", "strip", "fan", "patch", "sphere"]))
 _feature("shade.gouraud", "Shading", "lighting at vertices, colour interpolated",
          LIT_POLICY, _shade_gouraud_directed,
-         lambda size: _lit_strategy(size, "shade.gouraud", "gouraud", ["sphere", "patch", "strip", "fan"], spec_lo=0.2))
+         lambda size: _lit_strategy(size, "shade.gouraud", "gouraud", ["patch", "strip", "fan", "sphere"], spec_lo=0.2))
 _feature("shade.phong", "Shading", "normal interpolated and renormalised per pixel",
          LIT_POLICY, _shade_phong_directed,
-         lambda size: _lit_strategy(size, "shade.phong", "phong", ["sphere", "patch", "triangles"], spec_lo=0.2))
+         lambda size: _lit_strategy(size, "shade.phong", "phong", ["patch", "triangles", "sphere"], spec_lo=0.2))

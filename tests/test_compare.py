@@ -1,0 +1,232 @@
+"""The judge on synthetic expectations and frames (no renderer involved)."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from backends.base import Frame
+from conformance import compare
+from conformance.compare import Policy, judge, score
+from reference.expectation import Expectation
+
+STEP = 1.0 / 255.0
+
+
+def make_expectation(h=8, w=8, *, value=0.5, tol=STEP / 2, depth=None, depth_tol=0.0, alternatives=()):
+    color = np.full((h, w, 4), value, dtype=np.float64)
+    color[..., 3] = 1.0
+    cands = [color] + [a for a in alternatives]
+    ambiguous = np.zeros((h, w), bool)
+    for a in alternatives:
+        ambiguous |= np.any(a != color, axis=-1)
+    exp = Expectation(color=color, color_candidates=np.stack(cands), color_tolerance=np.full((h, w, 4), tol),
+                      ambiguous=ambiguous)
+    if depth is not None:
+        d = np.full((h, w), depth, dtype=np.float64)
+        exp.depth, exp.depth_candidates, exp.depth_tolerance = d, d[None], np.full((h, w), depth_tol)
+    return exp
+
+
+def frame_like(exp, depth=None):
+    return Frame(color=exp.color.astype(np.float32).copy(), depth=depth)
+
+
+def test_identical_passes():
+    exp = make_expectation()
+    v = judge(exp, frame_like(exp), Policy())
+    assert v.status == "pass"
+    assert v.metrics["bad_pixels"] == 0
+    assert v.metrics["ssim"] == pytest.approx(1.0)
+    assert v.metrics["psnr"] == compare.PSNR_IDENTICAL_DB
+    assert v.bad_mask.shape == (8, 8) and not v.bad_mask.any()
+    assert v.error_map.shape == (8, 8)
+
+
+def test_float32_readback_of_k_over_255_passes_with_zero_tolerance():
+    h, w = 4, 4
+    k = np.arange(h * w * 4).reshape(h, w, 4) % 256
+    color = k / 255.0
+    exp = Expectation(color=color, color_candidates=color[None], color_tolerance=np.zeros((h, w, 4)),
+                      ambiguous=np.zeros((h, w), bool))
+    assert judge(exp, Frame(color=color.astype(np.float32))).status == "pass"
+
+
+def test_single_unambiguous_bad_pixel_fails():
+    exp = make_expectation()
+    f = frame_like(exp)
+    f.color[5, 2, 1] = 0.91
+    v = judge(exp, f, Policy())
+    assert v.status == "fail"
+    assert v.metrics["bad_pixels"] == 1
+    assert v.metrics["relaxed_bad_pixels"] == 1
+    assert v.bad_mask[5, 2] and v.bad_mask.sum() == 1
+    assert v.error_map[5, 2] == pytest.approx(0.41, abs=1e-6)
+    assert "1 bad pixel" in v.reason and "(2,5)" in v.reason and "0.41" in v.reason
+
+
+def test_bad_pixel_equal_to_a_candidate_passes():
+    base = make_expectation()
+    alt = base.color.copy()
+    alt[3, 4, :3] = (0.1, 0.9, 0.2)                       # e.g. the other triangle's colour at an edge
+    exp = make_expectation(alternatives=[alt])
+    f = frame_like(exp)
+    f.color[3, 4, :3] = (0.1, 0.9, 0.2)
+    v = judge(exp, f, Policy())
+    assert v.status == "pass"
+    assert v.metrics["ambiguous_fraction"] == pytest.approx(1 / 64)
+    # but a mixture of the two candidates is not allowed
+    f.color[3, 4, :3] = (0.3, 0.7, 0.35)
+    v = judge(exp, f, Policy())
+    assert v.status == "fail" and v.metrics["bad_pixels"] == 1
+
+
+def test_within_relaxed_tier_warns():
+    exp = make_expectation()
+    f = frame_like(exp)
+    f.color[1, 1, 0] += 2 * STEP                          # tolerance 0.5 step, relaxed +3 steps
+    v = judge(exp, f, Policy())
+    assert v.status == "warn"
+    assert v.metrics["bad_pixels"] == 1 and v.metrics["relaxed_bad_pixels"] == 0
+    assert "relaxed" in v.reason
+
+
+def test_relaxed_bad_fraction_allowance():
+    exp = make_expectation(h=40, w=40)
+    f = frame_like(exp)
+    f.color[0, 0, 0] = 1.0
+    assert judge(exp, f, Policy()).status == "fail"
+    lenient = Policy(relaxed_bad_fraction=0.001)          # 1 of 1600 pixels allowed
+    assert judge(exp, f, lenient).status == "warn"
+
+
+def test_nan_frame_fails_and_metrics_stay_finite():
+    exp = make_expectation()
+    f = frame_like(exp)
+    f.color[2, 3, :] = np.nan
+    v = judge(exp, f, Policy())
+    assert v.status == "fail"
+    assert v.metrics["bad_pixels"] == 1 and v.metrics["nonfinite_pixels"] == 1
+    assert v.error_map[2, 3] == compare.NONFINITE_ERROR
+    json.dumps(v.metrics, allow_nan=False)
+
+
+def test_shape_mismatch_is_a_fail_not_an_exception():
+    exp = make_expectation(h=8, w=8)
+    v = judge(exp, Frame(color=np.zeros((8, 9, 4), np.float32)), Policy())
+    assert v.status == "fail" and "shape" in v.reason
+    assert v.bad_mask.shape == (8, 8) and v.bad_mask.all()
+    json.dumps(v.metrics, allow_nan=False)
+    assert score(v) > score(judge(exp, frame_like(exp)))
+
+
+def test_depth_checked_only_when_policy_asks():
+    exp = make_expectation(depth=0.25, depth_tol=0.0)
+    d = np.full((8, 8), 0.25)
+    d[4, 4] = 0.5
+    f = frame_like(exp, depth=d)
+    assert judge(exp, f, Policy()).status == "pass"
+    v = judge(exp, f, Policy(check_depth=True))
+    assert v.status == "fail"
+    assert v.metrics["depth_bad_pixels"] == 1
+    assert v.metrics["depth_max_abs"] == pytest.approx(0.25)
+    assert v.bad_mask[4, 4] and "depth" in v.reason
+    assert v.depth_error_map is not None and v.depth_error_map[4, 4] == pytest.approx(0.25)
+
+
+def test_depth_within_relaxed_tier_warns_and_float32_readback_passes():
+    exp = make_expectation(depth=1000 / 65535, depth_tol=0.0)
+    d = np.full((8, 8), np.float32(1000 / 65535), dtype=np.float64)       # read through float32
+    assert judge(exp, frame_like(exp, depth=d), Policy(check_depth=True)).status == "pass"
+    d[0, 0] += 0.5 / 65535
+    v = judge(exp, frame_like(exp, depth=d), Policy(check_depth=True))
+    assert v.status == "warn" and v.metrics["depth_relaxed_bad_pixels"] == 0
+
+
+def test_missing_depth_where_required_fails():
+    exp = make_expectation(depth=0.5)
+    v = judge(exp, frame_like(exp, depth=None), Policy(check_depth=True))
+    assert v.status == "fail" and "depth" in v.reason
+    # a target without depth: nothing to check
+    exp2 = make_expectation()
+    assert judge(exp2, frame_like(exp2), Policy(check_depth=True)).status == "pass"
+
+
+def test_depth_shape_mismatch_fails():
+    exp = make_expectation(depth=0.5)
+    v = judge(exp, frame_like(exp, depth=np.zeros((3, 3))), Policy(check_depth=True))
+    assert v.status == "fail" and "depth shape" in v.reason
+
+
+def test_check_color_false_ignores_colour():
+    exp = make_expectation(depth=0.5)
+    f = frame_like(exp, depth=np.full((8, 8), 0.5))
+    f.color[:] = 0
+    v = judge(exp, f, Policy(check_color=False, check_depth=True))
+    assert v.status == "pass"
+    assert v.metrics["bad_pixels"] == 64                 # still reported
+
+
+def test_ssim_on_tiny_images_does_not_crash():
+    for h, w in ((1, 1), (3, 5), (10, 10), (11, 11)):
+        exp = make_expectation(h=h, w=w)
+        v = judge(exp, frame_like(exp))
+        assert v.metrics["ssim"] == 1.0
+        f = frame_like(exp)
+        f.color[0, 0, :3] = 0.0
+        v = judge(exp, f)
+        assert -1.0 <= v.metrics["ssim"] < 1.0
+
+
+def test_ssim_gate():
+    rng = np.random.default_rng(0)
+    exp = make_expectation(h=32, w=32)
+    exp.color[..., :3] = rng.random((32, 32, 3))
+    exp.color_candidates = exp.color[None].copy()
+    exp.color_tolerance = np.ones((32, 32, 4))           # everything within tolerance
+    f = Frame(color=rng.random((32, 32, 4)).astype(np.float32))
+    f.color[..., 3] = 1
+    assert judge(exp, f, Policy()).status == "pass"
+    v = judge(exp, f, Policy(ssim_min=0.9))
+    assert v.status == "fail" and "SSIM" in v.reason
+
+
+def test_metrics_are_json_serialisable_plain_numbers():
+    exp = make_expectation(depth=0.5)
+    f = frame_like(exp, depth=np.full((8, 8), 0.5))
+    f.color[0, 0, 0] = 0.0
+    v = judge(exp, f, Policy(check_depth=True))
+    text = json.dumps(v.metrics, allow_nan=False)
+    for key in ("bad_pixels", "bad_fraction", "relaxed_bad_pixels", "ssim", "psnr", "max_abs", "mean_abs",
+                "ambiguous_fraction", "depth_bad_pixels", "depth_max_abs"):
+        assert key in v.metrics, key
+        assert type(v.metrics[key]) in (int, float), key
+    assert json.loads(text)["bad_pixels"] == 1
+    json.dumps(v.to_dict(), allow_nan=False)
+
+
+def test_policy_to_dict_and_validation():
+    d = Policy(check_depth=True, reasons="x").to_dict()
+    assert d["check_depth"] is True and d["reasons"] == "x"
+    json.dumps(d)
+    with pytest.raises(ValueError):
+        Policy(color_relaxed_extra=-1)
+    with pytest.raises(ValueError):
+        Policy(strict_bad_fraction=0.5, relaxed_bad_fraction=0.1)
+
+
+def test_score_orders_verdicts():
+    exp = make_expectation()
+    good = judge(exp, frame_like(exp))
+    f = frame_like(exp)
+    f.color[0, 0, 0] = 1.0
+    one = judge(exp, f)
+    f.color[1, 1, 0] = 1.0
+    two = judge(exp, f)
+    assert score(good) < score(one) < score(two)
+
+
+def test_worst_status():
+    assert compare.worst("pass", "warn") == "warn"
+    assert compare.worst("fail", "warn", "pass") == "fail"

@@ -1,0 +1,120 @@
+"""The core feature catalogue: registration, selection, and the scenes it produces."""
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+
+from conformance.compare import Policy
+from conformance.features import UnknownFeature, all_features, get, select
+from conformance.features import _build as b
+from conformance.scene import Scene
+
+CORE_IDS = [
+    "mesh.triangles", "mesh.strip", "mesh.fan", "transform.affine", "transform.view", "scenegraph.hierarchy",
+    "projection.orthographic", "projection.perspective", "clip.frustum", "raster.coverage",
+    "raster.interpolation", "depth.test", "depth.precision", "light.phong", "shade.flat", "shade.gouraud",
+    "shade.phong",
+]
+LECTURE = Path(__file__).resolve().parents[1] / ".." / "shared" / "seed" / "lecture-en.md"
+SIZE = 32
+EXAMPLES = 20
+
+
+def test_every_core_id_registered_once_in_catalogue_order():
+    core = [f.id for f in all_features() if f.family == "core"]
+    assert core == CORE_IDS
+    for fid in CORE_IDS:
+        f = get(fid)
+        assert f.family == "core" and f.description and isinstance(f.policy, Policy)
+
+
+def test_sections_appear_in_the_lecture():
+    if not LECTURE.exists():
+        pytest.skip(f"lecture not found at {LECTURE}")
+    headings = re.findall(r"^#+\s*§(.+)$", LECTURE.read_text(encoding="utf-8"), flags=re.M)
+    for f in all_features():
+        for part in f.section.split(","):
+            part = part.strip()
+            assert any(h.startswith(part) for h in headings), f"{f.id}: §{part} not in the lecture"
+
+
+def test_select():
+    assert [f.id for f in select("core")] == CORE_IDS
+    assert [f.id for f in select("depth.*")] == ["depth.test", "depth.precision"]
+    assert [f.id for f in select("mesh.fan,light.phong")] == ["mesh.fan", "light.phong"]
+    assert [f.id for f in select("light.phong, mesh.fan")] == ["mesh.fan", "light.phong"]
+    with pytest.raises(UnknownFeature, match="nope"):
+        select("mesh.fan,nope")
+    with pytest.raises(UnknownFeature):
+        get("no.such")
+
+
+def test_depth_features_check_depth():
+    assert get("depth.test").policy.check_depth and get("depth.precision").policy.check_depth
+
+
+def _round_trip(scene):
+    again = Scene.from_json(scene.to_json())
+    assert again.content_hash() == scene.content_hash()
+    assert again == scene
+
+
+@pytest.mark.parametrize("fid", CORE_IDS)
+def test_directed_scenes_are_valid_and_round_trip(fid):
+    cases = get(fid).directed(SIZE)
+    assert cases, fid
+    names = [n for n, _ in cases]
+    assert len(set(names)) == len(names), "directed case names must be unique"
+    for name, scene in cases:
+        assert isinstance(scene, Scene)
+        assert scene.target.width == scene.target.height == SIZE
+        assert scene.meta.get("feature") == fid and scene.meta.get("case") == name
+        _round_trip(scene)
+    # directed cases draw something (a few pin "nothing drawn", e.g. culled or w < 0, but not all)
+    assert sum(b.covered_area_px(s, respect_cull=True) > 0 for _, s in cases) >= len(cases) // 2
+
+
+@pytest.mark.parametrize("fid", CORE_IDS)
+def test_strategy_examples_are_valid_drawable_and_round_trip(fid):
+    feature = get(fid)
+    seen = []
+
+    @settings(max_examples=EXAMPLES, deadline=None, database=None,
+              suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+    @given(feature.strategy(SIZE))
+    def check(scene):
+        assert isinstance(scene, Scene)
+        assert scene.target.width == scene.target.height == SIZE
+        assert scene.meta.get("feature") == fid
+        _round_trip(scene)
+        assert b.max_triangle_area_px(scene) > 0, "no drawable triangle"
+        triangles = sum(1 for _ in b.clip_triangles(scene))
+        assert 1 <= triangles <= 64
+        seen.append(scene.content_hash())
+
+    check()
+    assert len(set(seen)) > 1, "the strategy should vary"
+
+
+def test_lecture_examples_are_directed():
+    persp = dict(get("projection.perspective").directed(SIZE))
+    tp = persp["lecture_TP_zfr_2_back_4"].passes[0].projection
+    assert tp.tolist() == [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0.5], [0, 0, -2, 0]]
+    assert "lecture_rotation_about_C" in dict(get("transform.affine").directed(SIZE))
+    robot = dict(get("scenegraph.hierarchy").directed(SIZE))["robot_pose_a"]
+    names = {n.name for n in robot.nodes}
+    assert {"robot", "body", "arm_l", "arm_r", "shoulder", "elbow", "wrist", "finger"} <= names
+    parents_of_shoulder = [n.name for n in robot.nodes if "shoulder" in n.children]
+    assert parents_of_shoulder == ["arm_l", "arm_r"]             # an instanced subtree
+    parents_of_finger = [n.name for n in robot.nodes if "finger" in n.children]
+    assert len(parents_of_finger) == 3
+
+
+def test_strip_directed_culling_pins_alternating_winding():
+    cases = dict(get("mesh.strip").directed(SIZE))
+    drawn = b.covered_area_px(cases["band6_ccw_cull_back_all_drawn"], respect_cull=True)
+    assert drawn == pytest.approx(b.covered_area_px(cases["band6_ccw"]))
+    assert b.covered_area_px(cases["band6_ccw_cull_front_none_drawn"], respect_cull=True) == 0
