@@ -1,4 +1,4 @@
-"""The command line: run, replay, list, backends.
+"""The command line: run, replay, report, compare, list, backends.
 
 Exit codes: 0 nothing unexpected, 1 unexpected results, 2 bad usage or bad input (with a
 one-line message naming what is wrong, and no partial output passed off as a result).
@@ -51,6 +51,18 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--memory-limit", type=_positive(int, 64), default=None, help="MiB of address space per worker")
     run.add_argument("--no-shrink", action="store_true", help="do not shrink failures")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.add_argument("--expectations", default=None, help="TOML baseline of known failures (docs/expectations.md)")
+    run.add_argument("--write-expectations", default=None, metavar="FILE",
+                     help="write this run's failures as a starting baseline")
+
+    report = sub.add_parser("report", help="re-render index.html, feature pages and junit.xml from a results folder")
+    report.add_argument("dir")
+    report.add_argument("--expectations", default=None)
+
+    comp = sub.add_parser("compare", help="what changed from run A to run B: regressions, fixes, new, removed")
+    comp.add_argument("dir_a")
+    comp.add_argument("dir_b")
+    comp.add_argument("--html", default=None, help="also write the comparison as an HTML page")
 
     replay = sub.add_parser("replay", help="render one scene on the reference and a backend, print the verdict")
     replay.add_argument("scene")
@@ -84,10 +96,21 @@ def _features(spec: str):
         raise UsageError(str(exc)) from None
 
 
+def _expectations(path):
+    if path is None:
+        return None
+    from conformance import expectations
+    try:
+        return expectations.load(path)
+    except expectations.ExpectationsError as exc:
+        raise UsageError(str(exc)) from None
+
+
 def cmd_run(args) -> int:
     from conformance import runner
     classes = _backend_classes(args.backend)
     feats = _features(args.features)
+    exp = _expectations(args.expectations)
     drivers = [d.strip() for d in args.driver.split(",") if d.strip()] or ["auto"]
     out = Path(args.out)
     if out.exists() and any(out.iterdir()):
@@ -95,13 +118,17 @@ def cmd_run(args) -> int:
     cfg = runner.RunConfig(backends=list(classes), features=feats, out=out, drivers=drivers,
                            examples=args.examples, seed=args.seed, size=args.size, timeout_s=args.timeout,
                            memory_limit_mb=args.memory_limit, shrink=not args.no_shrink,
-                           progress=not args.quiet, argv=sys.argv[1:])
+                           progress=not args.quiet, expectations=exp, argv=sys.argv[1:])
     summary = runner.run(cfg, classes)
     print(runner.format_table(summary))
+    if args.write_expectations:
+        from conformance.expectations import write_baseline
+        count = write_baseline(summary["rows"], args.write_expectations)
+        print(f"wrote {count} expectation(s) to {args.write_expectations}")
     for column in summary["run"]["columns"]:
         if column["unavailable"]:
             print(f"{column['spec']}/{column['driver']}: unavailable: {column['unavailable']}")
-    print(f"results: {out}/summary.json, {out}/results.jsonl; "
+    print(f"report: {out}/index.html; results: {out}/summary.json, {out}/junit.xml; "
           f"{summary['run']['duration_s']:.1f} s, {summary['run']['reference']['compilations']} reference compilations")
     return EXIT_UNEXPECTED if summary["unexpected"] else EXIT_OK
 
@@ -150,6 +177,36 @@ def cmd_replay(args) -> int:
     return EXIT_UNEXPECTED if example.failing else EXIT_OK
 
 
+def cmd_report(args) -> int:
+    import reports
+    from conformance import runner
+    exp = _expectations(args.expectations)
+    folder = Path(args.dir)
+    if not (folder / "results.jsonl").is_file():
+        raise UsageError(f"{folder}: not a results folder (no results.jsonl)")
+    try:
+        reports.load_results(folder)            # validates every record before anything is written
+        summary = runner.finish(folder, exp)
+    except reports.ResultsError as exc:
+        raise UsageError(str(exc)) from None
+    print(runner.format_table(summary))
+    print(f"report: {args.dir}/index.html")
+    return EXIT_UNEXPECTED if summary["unexpected"] else EXIT_OK
+
+
+def cmd_compare(args) -> int:
+    import reports
+    try:
+        result = reports.compare_runs(args.dir_a, args.dir_b)
+    except reports.ResultsError as exc:
+        raise UsageError(str(exc)) from None
+    print(reports.format_comparison(result))
+    if args.html:
+        reports.write_compare_html(result, args.html)
+        print(f"comparison: {args.html}")
+    return EXIT_UNEXPECTED if result["counts"]["regressions"] else EXIT_OK
+
+
 def cmd_list(args) -> int:
     from backends.registry import BUILTIN, resolve
     from conformance import features
@@ -185,7 +242,8 @@ def cmd_backends(args) -> int:
     return EXIT_OK
 
 
-COMMANDS = {"run": cmd_run, "replay": cmd_replay, "list": cmd_list, "backends": cmd_backends}
+COMMANDS = {"run": cmd_run, "replay": cmd_replay, "report": cmd_report, "compare": cmd_compare,
+            "list": cmd_list, "backends": cmd_backends}
 
 
 def main(argv=None) -> int:

@@ -22,7 +22,10 @@ RANKED = ("pass", "warn", "fail", "timeout", "crash")
 NEUTRAL = ("unsupported", "skip")
 # A result the harness cannot vouch for; always unexpected.
 HARNESS = ("error",)
-UNEXPECTED = ("fail", "timeout", "crash", "error")
+UNEXPECTED = ("fail", "timeout", "crash", "error", "unexpected-pass")
+# Conforming for a column's percentage: renders correctly (a quality warning still conforms).
+# An expected fail is known to be wrong and a flake failed at least once: neither conforms.
+CONFORMING = ("pass", "warn", "unexpected-pass")
 
 METRICS_REPORTED = ("ssim", "bad_pixels", "bad_fraction", "max_abs", "mean_abs", "psnr",
                     "depth_bad_pixels", "depth_max_abs")
@@ -89,6 +92,11 @@ def read_records(out: Path) -> list:
     return records
 
 
+def read_run(out: Path) -> dict:
+    path = Path(out) / RUN
+    return json.loads(path.read_text(encoding="utf-8")) if path.exists() else {}
+
+
 def row_key(record: dict) -> tuple:
     return record["feature"], record["backend"], record["driver"]
 
@@ -137,25 +145,32 @@ def summarize_row(records: list) -> dict:
     }
 
 
-def summarize(records: list, run_info: dict) -> dict:
+def summarize(records: list, run_info: dict, expectations=None) -> dict:
+    """The summary of a folder's records; expectations (if any) map statuses first."""
     groups: dict = {}
     for r in records:
         groups.setdefault(row_key(r), []).append(r)
     rows = [summarize_row(rs) for rs in groups.values()]
+    if expectations is not None:
+        from conformance.expectations import apply
+        rows = apply(rows, expectations)
     columns = sorted({(r["backend"], r["driver"]) for r in rows}, key=lambda c: [
         (r["backend"], r["driver"]) for r in rows].index(c))
     totals = {}
     for backend, driver in columns:
         mine = [r for r in rows if (r["backend"], r["driver"]) == (backend, driver)]
         judged = [r for r in mine if r["status"] not in NEUTRAL]
-        passed = [r for r in judged if r["status"] in ("pass", "warn", "expected-fail")]
+        passed = [r for r in judged if r["status"] in CONFORMING]
         totals[f"{backend}/{driver}"] = {
             "features": len(mine), "judged": len(judged), "passed": len(passed),
             "conformance": (len(passed) / len(judged)) if judged else None,
         }
     unexpected = [r for r in rows if r["status"] in UNEXPECTED]
-    return {"schema": SCHEMA, "run": run_info, "rows": rows, "columns": [list(c) for c in columns],
-            "totals": totals, "unexpected": len(unexpected)}
+    summary = {"schema": SCHEMA, "run": run_info, "rows": rows, "columns": [list(c) for c in columns],
+               "totals": totals, "unexpected": len(unexpected)}
+    if expectations is not None:
+        summary["expectations"] = {"path": expectations.path, "entries": len(expectations)}
+    return summary
 
 
 def write_json_atomic(path: Path, data):

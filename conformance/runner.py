@@ -38,6 +38,7 @@ class RunConfig:
     memory_limit_mb: int | None = None
     shrink: bool = True
     progress: bool = True
+    expectations: object = None
     argv: list = field(default_factory=list)
 
 
@@ -198,8 +199,16 @@ def run(cfg: RunConfig, backend_classes: dict) -> dict:
     run_info["duration_s"] = round(time.time() - started, 3)
     run_info["reference"] = reference_info()
     results.write_json_atomic(out / results.RUN, run_info)
-    summary = results.summarize(results.read_records(out), run_info)
+    return finish(out, cfg.expectations)
+
+
+def finish(out: Path, expectations=None) -> dict:
+    """summary.json and the reports, from what results.jsonl holds."""
+    import reports
+    run_info = results.read_run(out)
+    summary = results.summarize(results.read_records(out), run_info, expectations)
     results.write_json_atomic(out / results.SUMMARY, summary)
+    reports.write_all(out, expectations=expectations)
     return summary
 
 

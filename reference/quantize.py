@@ -30,7 +30,7 @@ def quantize_depth(xp, d, code):
     """Round depth to the stored format; `code` from DEPTH_CODES (may be a traced value)."""
     d = xp.clip(d, 0.0, 1.0)
     q16 = xp.floor(d * 65535.0 + 0.5) / 65535.0
-    q24 = d
+    q24 = xp.floor(d * 16777215.0 + 0.5) / 16777215.0
     q32 = d.astype(np.float32).astype(np.float64)
     return xp.where(code == 1, q16, xp.where(code == 2, q24, xp.where(code == 3, q32, d)))
 

@@ -46,6 +46,8 @@ def fmt(value, digits: int = 4) -> str:
             return "nan"
         if value in (float("inf"), float("-inf")):
             return "∞" if value > 0 else "−∞"
+        if value == 0:
+            return "0"
         if value.is_integer() and abs(value) >= 1 and digits <= 0:
             return str(int(value))
         return f"{value:.{digits}f}"

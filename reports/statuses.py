@@ -20,10 +20,7 @@ NOT_RUN = "not-run"
 SEVERITY = ("skip", "unsupported", "pass", "expected-fail", "warn", "flake", "unexpected-pass",
             "fail", "timeout", "crash", "error")
 
-# Conforming for the per-column percentage: the feature renders correctly (a quality warning
-# is still conforming, as the runner's exit code treats it). An expected fail is known to be
-# wrong, so it does not conform; a flake failed at least once, so it does not either.
-CONFORMING = ("pass", "warn", "unexpected-pass")
+CONFORMING = results.CONFORMING     # one definition, shared with the terminal table
 # Judged: a verdict exists (neither unsupported nor skipped, nor a cell that was not run).
 NOT_JUDGED = ("unsupported", "skip", NOT_RUN)
 

@@ -199,6 +199,23 @@ def test_flat_and_gouraud_light_the_vertices(kind):
     assert np.abs(phong - gouraud).max() > 0.01
 
 
+@pytest.mark.parametrize("shading", ["flat", "gouraud", "phong"])
+def test_no_highlight_from_a_light_behind_the_surface(shading):
+    # The normal (0,0,1) faces away from the viewer; L = (.985, 0, −.174) makes N·L < 0, yet
+    # its mirror R = (−.985, 0, −.174) points at the viewer for points near x = 2.83 (V ≈ R),
+    # so without the N·L > 0 rule (R·V)^h would light them. Only the ambient term remains.
+    L = np.array([0.985, 0.0, -0.174])
+    light = Light(type="directional", direction=(-L).tolist())
+    pts = [(1.6, -2, 0.5), (3.8, -2, 0.5), (2.7, 2, 0.5)]
+    mat = Material(color=(1, 1, 1, 1), ka=0.1, kd=0.5, ks=1.0, shininess=1.0)
+    d = Draw(mesh=Mesh(positions=pts, normals=[(0, 0, 1)] * 3), material=mat, shading=shading)
+    target = Target(width=W, height=H, color_format="rgba32f", clear_color=(0, 0, 0, 0))
+    e = render(scene(d, target=target, lights=(light,), projection=np.diag([0.25, 1, 1, 1.0])))
+    drawn = e.color[..., 3] > 0
+    assert drawn.sum() > 20
+    np.testing.assert_allclose(e.color[drawn][:, :3], 0.1, atol=1e-7)
+
+
 def test_flat_gouraud_phong_differ_in_the_known_direction():
     # A triangle whose vertex normals lean outwards by 60°; light head-on, viewer far enough
     # (z = 5) that V stays within ~10° of −z. Near the centre the interpolated normal faces
