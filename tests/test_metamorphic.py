@@ -17,7 +17,7 @@ from conformance.scene import Draw, Light, Material, Mesh, Pass, RenderState, Sc
 from reference import render
 
 SIZE = 32
-SETTINGS = settings(max_examples=12, derandomize=True, deadline=None, database=None,
+SETTINGS = settings(max_examples=25, derandomize=True, deadline=None, database=None,
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 
 coord = st.floats(-0.6, 0.6, allow_nan=False, width=64)
