@@ -84,55 +84,53 @@ def _shade_phong(att, t):
     return jnp.concatenate([jnp.clip(rgb, 0.0, 1.0), C[3:4]], axis=0)
 
 
-def _step(env, xs, ys, carry, t):
-    """Fold one triangle into the buffers of every candidate.
-
-    carry = (ideal colour (4,S), ideal raw depth (S,), other candidates' colour (4,K-1,S),
-             every candidate's stored depth (K,S)); only the first two carry derivatives.
-    """
-    color0, dr0, color_r, dq = carry
-    cc, cd = t["clear_c"], t["clear_d"]
-    clear = env["clear_color"]
-    color0 = jnp.where(cc, clear[:, None], color0)
-    color_r = jnp.where(cc, clear[:, None, None], color_r)
-    dq = jnp.where(cd, env["clear_dq"], dq)
-    dr0 = jnp.where(cd, env["clear_depth"], dr0)
-
+def _edge_setup(t):
+    """Per-triangle scalars: signed edge coefficients (a, b, c) per edge, |det|, and the
+    window-space planes of z_ndc (lz) and 1/w (lw)."""
     cr, det = _exact_edges(t["V"], t["cr"], t["det"])
     sgn = jnp.sign(lax.stop_gradient(det))
     abc = sgn * cr                                     # row i: λ_i ∝ a x + b y + c (window px)
     adet = jnp.where(t["valid"], jnp.abs(det), 1.0)
+    w = t["q"] / adet                                  # u_i = q_i e_i/|det|
+    lz = jnp.sum((w * t["z"])[:, None] * abc, axis=0)  # z_ndc = Σ u_i z_i
+    lw = jnp.sum(w[:, None] * abc, axis=0)             # 1/w = Σ u_i
+    return abc, lz, lw
+
+
+def _fold_window(env, t, setup, xs, ys, state):
+    """Fold one triangle into one window of samples (xs (ww,), ys (wh,)) of every candidate.
+
+    state = (ideal colour (4,wh,ww), ideal raw depth (wh,ww), other candidates' colour
+             (4,K-1,wh,ww), every candidate's stored depth (K,wh,ww)); only the first two
+             carry derivatives.
+    """
+    abc, lz, lw = setup
     off = env["offsets"] * t["delta"]                  # (K, 2) sample moves of the candidates
-    ox, oy = off[:, 0:1], off[:, 1:2]
-    # Written edge by edge with scalar coefficients: XLA fuses this far better than (3, K, S).
+    ox, oy = off[:, 0, None, None], off[:, 1, None, None]
+    X, Y = xs[None, :], ys[:, None]
+    # Written edge by edge with scalar coefficients: XLA fuses this far better than (3, K, …).
     inside = t["valid"]
     e0 = []
-    lz = [0.0, 0.0, 0.0]                               # z_ndc = Σ u_i z_i, u_i = q_i e_i/|det|
-    lw = [0.0, 0.0, 0.0]                               # 1/w = Σ u_i
     for i in range(3):
         a, b, c = abc[i, 0], abc[i, 1], abc[i, 2]
-        ei = a * xs + b * ys + c                                       # (S,) at the samples
-        e = ei[None, :] + (a * ox + b * oy)                            # (K, S) at moved samples
+        ei = a * X + b * Y + c                                         # (wh, ww) at the samples
+        e = ei[None] + (a * ox + b * oy)                               # (K, wh, ww) moved samples
         # top-left rule in window space (y down): a sample on edge i counts if the interior
         # lies to the edge's right (a > 0: a left edge) or the edge is horizontal with the
         # interior below (a = 0, b > 0).
         tie = (a > 0) | ((a == 0) & (b > 0))
         inside = inside & ((e > 0) | (tie & (e == 0)))
         e0.append(ei)
-        w = t["q"][i] / adet
-        for j, coef in enumerate((a, b, c)):
-            lz[j] = lz[j] + w * t["z"][i] * coef
-            lw[j] = lw[j] + w * coef
-    zn = (lz[0] * xs + lz[1] * ys + lz[2])[None, :] + (lz[0] * ox + lz[1] * oy)       # (K, S)
+    zn = (lz[0] * X + lz[1] * Y + lz[2])[None] + (lz[0] * ox + lz[1] * oy)          # (K, wh, ww)
 
     def w_depth():
-        inv_w = (lw[0] * xs + lw[1] * ys + lw[2])[None, :] + (lw[0] * ox + lw[1] * oy)
+        inv_w = (lw[0] * X + lw[1] * Y + lw[2])[None] + (lw[0] * ox + lw[1] * oy)
         inv_w = jnp.where(inv_w > 0, inv_w, 1.0)
         wn, wf = env["w_range"][0], env["w_range"][1]
         return jnp.clip((1.0 / inv_w - wn) / (wf - wn), 0.0, 1.0)
 
     depth = lax.cond(env["depth_mode"] == 1, w_depth, lambda: zn)
-    mclip = env["beta"][:, None] * env["clip_margin"] + CLIP_SLACK
+    mclip = env["beta"][:, None, None] * env["clip_margin"] + CLIP_SLACK
     frag = inside & (zn >= -mclip) & (zn <= 1.0 + mclip)              # 0 ≤ z ≤ w (w > 0 by coverage)
 
     def draw(state):
@@ -141,17 +139,17 @@ def _step(env, xs, ys, carry, t):
         su = u0[0] + u0[1] + u0[2]
         inv = 1.0 / jnp.where(su > 0, su, 1.0)
         bary = [u * inv for u in u0]                                   # perspective-correct
-        att = sum(t["attrs"][i][:, None] * bary[i][None, :] for i in range(3))   # (10, S)
+        att = sum(t["attrs"][i][:, None, None] * bary[i][None] for i in range(3))   # (10, wh, ww)
         col = lax.switch(t["shade"], [
             lambda: att[:4],
-            lambda: jnp.broadcast_to(t["attrs"][2, :4, None], att[:4].shape),
+            lambda: jnp.broadcast_to(t["attrs"][2, :4, None, None], att[:4].shape),
             lambda: _shade_phong(att, t),
         ])
         dq_in = _quantize(env, lax.stop_gradient(depth))
         step = lax.cond(env["depth_code"] == 3,
                         lambda: quantize.ulp32(jnp, jnp.maximum(dq_in, dq)),
                         lambda: jnp.full_like(dq, env["depth_step"]))
-        beta = env["beta"][:, None]
+        beta = env["beta"][:, None, None]
         ok = _depth_pass(t["func"], dq_in - dq, beta * env["depth_ulps"] * step, beta)
         ok = frag & (~t["test"] | ok)
         wr = ok & t["write"]
@@ -160,8 +158,55 @@ def _step(env, xs, ys, carry, t):
         color_r = jnp.where(ok[None, 1:], lax.stop_gradient(col)[:, None], color_r)
         return color0, dr0, color_r, jnp.where(wr, dq_in, dq)
 
-    state = (color0, dr0, color_r, dq)
-    return lax.cond(jnp.any(frag), draw, lambda s: s, state), None
+    return lax.cond(jnp.any(frag), draw, lambda s: s, state)
+
+
+def _step(env, xs, ys, win, carry, t):
+    """Fold one triangle into the tile: clear if its pass starts here, then visit only the
+    aligned windows of win = (wh, ww) samples that its (δ-widened) bounding box touches."""
+    wh, ww = win
+    th, tw = ys.shape[0], xs.shape[0]
+
+    def clear(state):
+        color0, dr0, color_r, dq = state
+        cc, cd = t["clear_c"], t["clear_d"]
+        c = env["clear_color"]
+        return (jnp.where(cc, c[:, None, None], color0), jnp.where(cd, env["clear_depth"], dr0),
+                jnp.where(cc, c[:, None, None, None], color_r), jnp.where(cd, env["clear_dq"], dq))
+
+    carry = lax.cond(t["clear_c"] | t["clear_d"], clear, lambda s: s, carry)
+    setup = _edge_setup(t)
+
+    # sample index range of the bounding box: x = (x0 + i + ½)/k  ⇒  i = x·k − ½ − x0
+    pad = env["sens_delta"] + 1e-9
+    k = env["k"]
+    lo_x = jnp.clip(jnp.ceil((t["bbox"][0] - pad) * k - 0.5 - env["x0"]), 0, tw - 1)
+    hi_x = jnp.clip(jnp.floor((t["bbox"][1] + pad) * k - 0.5 - env["x0"]), -1, tw - 1)
+    lo_y = jnp.clip(jnp.ceil((t["bbox"][2] - pad) * k - 0.5 - env["y0"]), 0, th - 1)
+    hi_y = jnp.clip(jnp.floor((t["bbox"][3] + pad) * k - 0.5 - env["y0"]), -1, th - 1)
+    wx0, wx1 = (lo_x // ww).astype(jnp.int32), (hi_x // ww).astype(jnp.int32)
+    wy0, wy1 = (lo_y // wh).astype(jnp.int32), (hi_y // wh).astype(jnp.int32)
+    nx = jnp.maximum(wx1 - wx0 + 1, 0)
+    ny = jnp.maximum(wy1 - wy0 + 1, 0)
+    n = jnp.where(t["valid"] & (hi_x >= lo_x) & (hi_y >= lo_y), nx * ny, 0)
+
+    def visit(i, state):
+        oy = ((wy0 + i // jnp.maximum(nx, 1)) * wh).astype(jnp.int32)
+        ox = ((wx0 + i % jnp.maximum(nx, 1)) * ww).astype(jnp.int32)
+        z0 = jnp.int32(0)
+        color0, dr0, color_r, dq = state
+        part = (lax.dynamic_slice(color0, (z0, oy, ox), (4, wh, ww)),
+                lax.dynamic_slice(dr0, (oy, ox), (wh, ww)),
+                lax.dynamic_slice(color_r, (z0, z0, oy, ox), color_r.shape[:2] + (wh, ww)),
+                lax.dynamic_slice(dq, (z0, oy, ox), dq.shape[:1] + (wh, ww)))
+        part = _fold_window(env, t, setup, lax.dynamic_slice(xs, (ox,), (ww,)),
+                            lax.dynamic_slice(ys, (oy,), (wh,)), part)
+        return (lax.dynamic_update_slice(color0, part[0], (z0, oy, ox)),
+                lax.dynamic_update_slice(dr0, part[1], (oy, ox)),
+                lax.dynamic_update_slice(color_r, part[2], (z0, z0, oy, ox)),
+                lax.dynamic_update_slice(dq, part[3], (z0, oy, ox)))
+
+    return lax.fori_loop(0, n, visit, carry), None
 
 
 def _quantize(env, d):
@@ -175,31 +220,36 @@ def _quantize(env, d):
 
 
 def _samples(env, th, tw):
-    """Window coordinates of the tile's samples: (i + (a+½)/k) = (sample index + ½)/k."""
+    """Window coordinates of the tile's sample columns and rows: (sample index + ½)/k, which is
+    i + (a + ½)/k for pixel i and subsample a."""
     xs = (env["x0"] + jnp.arange(tw, dtype=jnp.float64) + 0.5) / env["k"]
-    ys = (env["y0"] + jnp.arange(th, dtype=jnp.float64) + 0.5) / env["k"]
-    X, Y = jnp.meshgrid(xs, ys)
-    return X.reshape(-1), Y.reshape(-1)
+    ys = (env["y0"] + jnp.arange(th, dtype=jnp.float64) * 1.01 + 0.5) / env["k"]
+    return xs, ys
+
+
+WINDOW = 8
 
 
 @partial(jax.jit, static_argnames=("th", "tw"))
 def tile_program(tri, env, th, tw):
-    """Render one tile of samples for every candidate, plus the ideal's sensitivities.
+    """Render one th×tw tile of samples for every candidate, plus the ideal's sensitivities.
 
-    Returns color (4,K,S), depth as stored (K,S), and the tangents of the ideal's unquantised
-    colour (D,4,S) and depth (D,S) along the D tangent directions.
+    th and tw must be multiples of min(WINDOW, th) and min(WINDOW, tw). Returns color
+    (4,K,th,tw), depth as stored (K,th,tw), and the tangents of the ideal's unquantised colour
+    (D,4,th,tw) and depth (D,th,tw) along the D tangent directions.
     """
     _TRACES[0] += 1
     xs, ys = _samples(env, th, tw)
+    win = (min(WINDOW, th), min(WINDOW, tw))
     K = env["offsets"].shape[0]
-    S = th * tw
     clear = env["clear_color"]
-    init = (jnp.broadcast_to(clear[:, None], (4, S)), jnp.full((S,), env["clear_depth"]),
-            jnp.broadcast_to(clear[:, None, None], (4, K - 1, S)), jnp.full((K, S), env["clear_dq"]))
+    init = (jnp.broadcast_to(clear[:, None, None], (4, th, tw)), jnp.full((th, tw), env["clear_depth"]),
+            jnp.broadcast_to(clear[:, None, None, None], (4, K - 1, th, tw)),
+            jnp.full((K, th, tw), env["clear_dq"]))
 
     def run(V, attrs, z):
         rows = dict(tri, V=V, attrs=attrs, z=z)
-        final, _ = lax.scan(partial(_step, env, xs, ys), init, rows)
+        final, _ = lax.scan(partial(_step, env, xs, ys, win), init, rows)
         return final
 
     V, attrs, z = tri["V"], tri["attrs"], tri["z"]
@@ -210,8 +260,8 @@ def tile_program(tri, env, th, tw):
     shift_y = jnp.concatenate([jnp.zeros_like(wcol), delta * wcol, jnp.zeros_like(wcol)], axis=-1)
     sign_a = jnp.where((jnp.arange(attrs.shape[-1]) + jnp.arange(3)[:, None]) % 2 == 0, 1.0, -1.0)
     sign_z = jnp.where(jnp.arange(3) % 2 == 0, 1.0, -1.0)
-    tV = jnp.stack([shift_x, shift_y, zero_v])
-    tA = jnp.stack([zero_a, zero_a, eps * attrs * sign_a])
+    tV = jnp.stack([shift_x, shift_y, zero_v])          # every vertex δ right, δ down
+    tA = jnp.stack([zero_a, zero_a, eps * attrs * sign_a])   # attributes rounded to the mantissa
     tZ = jnp.stack([zero_z, zero_z, eps * z * sign_z])
 
     def jvp(dV, dA, dZ):
@@ -220,5 +270,5 @@ def tile_program(tri, env, th, tw):
     primal, tangent = jax.vmap(jvp, out_axes=(None, 0))(tV, tA, tZ)
     color0, _, color_r, dq = primal
     tcolor, tdepth, _, _ = tangent
-    color = jnp.concatenate([color0[:, None], color_r], axis=1)        # (4, K, S)
+    color = jnp.concatenate([color0[:, None], color_r], axis=1)        # (4, K, th, tw)
     return color, dq, tcolor, tdepth

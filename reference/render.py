@@ -18,12 +18,19 @@ from . import ambiguity, quantize, raster
 from .expectation import Expectation
 from .triangle_setup import SnapModel, bucket, build_table, pad_rows
 
-TILE = 64
+TILE = 128
 
 
 def compilation_count() -> int:
     """Programs built (traced and compiled, or loaded from the persistent cache) so far."""
     return raster.trace_count()
+
+
+def _tile_side(samples: int) -> int:
+    """min(samples, TILE), rounded up to whole kernel windows (the padding is discarded)."""
+    side = min(samples, TILE)
+    win = min(raster.WINDOW, side)
+    return -(-side // win) * win
 
 
 def _tiles(total: int, size: int):
@@ -61,7 +68,7 @@ def render(scene: Scene, precision: Precision | None = None) -> Expectation:
         "eps": np.float64(2.0 ** -precision.vertex_mantissa_bits),
     }
 
-    th, tw = min(Hs, TILE), min(Ws, TILE)
+    th, tw = _tile_side(Hs), _tile_side(Ws)
     tiles = [(y0, x0) for y0, _ in _tiles(Hs, th) for x0, _ in _tiles(Ws, tw)]
     # Which rows each tile needs: those whose (δ-widened) bounding box meets the tile's samples,
     # and every row that clears a buffer.
@@ -85,10 +92,10 @@ def render(scene: Scene, precision: Precision | None = None) -> Expectation:
         rows = pad_rows(table, index, size)
         out = raster.tile_program(rows, dict(env, x0=np.float64(x0), y0=np.float64(y0)), th=th, tw=tw)
         c, d, tc, td = (np.asarray(o) for o in out)
-        color_s[:, y0:y0 + th, x0:x0 + tw] = c.reshape(4, Kc, th, tw).transpose(1, 2, 3, 0)
-        depth_s[:, y0:y0 + th, x0:x0 + tw] = d.reshape(Kc, th, tw)
-        tcol_s[:, y0:y0 + th, x0:x0 + tw] = tc.reshape(3, 4, th, tw).transpose(0, 2, 3, 1)
-        tdep_s[:, y0:y0 + th, x0:x0 + tw] = td.reshape(3, th, tw)
+        color_s[:, y0:y0 + th, x0:x0 + tw] = c.transpose(1, 2, 3, 0)
+        depth_s[:, y0:y0 + th, x0:x0 + tw] = d
+        tcol_s[:, y0:y0 + th, x0:x0 + tw] = tc.transpose(0, 2, 3, 1)
+        tdep_s[:, y0:y0 + th, x0:x0 + tw] = td
     t_raster = time.perf_counter()
 
     def resolve(a):                      # box filter over each pixel's k×k samples

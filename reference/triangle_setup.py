@@ -35,7 +35,7 @@ MAX_2D_COORD = 2.0 ** 40        # beyond this many pixels the 2DH form is better
 GRID_NOISE = 2.0 ** -32         # float64 noise below this (relative) is snapped to the grid
 
 FIELDS = ("V", "cr", "det", "q", "z", "attrs", "mat", "lkind", "lvec", "lcol", "nl", "shade",
-          "valid", "cull", "test", "func", "write", "delta", "clear_c", "clear_d")
+          "valid", "cull", "test", "func", "write", "delta", "clear_c", "clear_d", "bbox")
 
 
 @dataclass
@@ -110,7 +110,7 @@ def window_rows(clip: np.ndarray, width: int, height: int, snap: SnapModel):
 
     V = np.where(two_d[:, None, None], np.stack([X, Y, np.ones_like(X)], axis=-1), H)
     with np.errstate(all="ignore"):
-        q = np.where(two_d[:, None], 1.0 + 0 * ws, s)
+        q = np.where(two_d[:, None], 1.0 / ws, s)
     big = np.inf
     bbox = np.where(two_d[:, None],
                     np.stack([X.min(1), X.max(1), Y.min(1), Y.max(1)], axis=1),

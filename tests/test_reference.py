@@ -199,6 +199,19 @@ def test_flat_and_gouraud_light_the_vertices(kind):
     assert np.abs(phong - gouraud).max() > 0.01
 
 
+@pytest.mark.parametrize("shading", ["gouraud", "phong"])
+def test_normals_follow_the_inverse_transpose(shading):
+    # Model S = diag(1, 2, 1). n = (0, 1, −1)/√2 becomes n·(S⁻¹)ᵀ = (0, ½, −1)/√2, normalised
+    # (0, 1, −2)/√5; light head-on (L = (0, 0, −1)): N·L = 2/√5 ≈ 0.894. (n·S would give 1/√5.)
+    n = np.array([0, 1, -1]) / math.sqrt(2)
+    d = Draw(mesh=Mesh(positions=[(-4, -4, 0.5), (4, -4, 0.5), (0, 4, 0.5)], normals=[n] * 3),
+             model=np.diag([1.0, 2.0, 1.0, 1.0]), shading=shading,
+             material=Material(ka=0.0, kd=1.0, ks=0.0))
+    target = Target(width=1, height=1, color_format="rgba32f", depth_format="none")
+    e = render(scene(d, target=target, lights=(Light(direction=(0, 0, 1)),)))
+    np.testing.assert_allclose(e.color[0, 0, :3], 2 / math.sqrt(5), atol=1e-6)
+
+
 @pytest.mark.parametrize("shading", ["flat", "gouraud", "phong"])
 def test_no_highlight_from_a_light_behind_the_surface(shading):
     # The normal (0,0,1) faces away from the viewer; L = (.985, 0, −.174) makes N·L < 0, yet

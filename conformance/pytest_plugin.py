@@ -1,0 +1,163 @@
+"""pytest plugin: conformance features as property-based tests in a renderer's own CI.
+
+Installed with this package (entry point `pytest11: conformance`); inert until
+`--conformance-backend` is given. Then it collects one test per feature × backend column,
+each driven by the feature's directed cases and hypothesis strategy and judged exactly as
+`conformance run` judges; a failure shows the minimal scene and its replay command.
+Works with pytest-xdist (each worker process owns its backend workers) and --junitxml.
+"""
+from __future__ import annotations
+
+import shlex
+from pathlib import Path
+
+import pytest
+
+from conformance import artefacts
+from conformance.evaluate import ReferenceCache, Evaluator
+from conformance.search import SearchConfig, run_directed, run_search
+from conformance.worker import BackendWorker, WorkerUnavailable
+
+OPTION_DEFAULTS = {"features": "core", "examples": 10, "seed": 0, "size": 32, "driver": "auto",
+                   "out": ".conformance-pytest"}
+
+
+def pytest_addoption(parser):
+    group = parser.getgroup("conformance", "graphics pipeline conformance")
+    group.addoption("--conformance-backend", default=None,
+                    help="backend name(s) or package.module:Class to test (enables the plugin)")
+    group.addoption("--conformance-driver", default=OPTION_DEFAULTS["driver"], help="driver(s), comma-separated")
+    group.addoption("--conformance-features", default=OPTION_DEFAULTS["features"],
+                    help="feature ids, patterns (depth.*) or families (core)")
+    group.addoption("--conformance-examples", type=int, default=OPTION_DEFAULTS["examples"],
+                    help="generated examples per feature")
+    group.addoption("--conformance-seed", type=int, default=OPTION_DEFAULTS["seed"])
+    group.addoption("--conformance-size", type=int, default=OPTION_DEFAULTS["size"], help="target size in pixels")
+    group.addoption("--conformance-out", default=OPTION_DEFAULTS["out"],
+                    help="folder for minimal failing scenes and hypothesis's database")
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "conformance: a conformance feature × backend test (this plugin)")
+
+
+class ConformanceFailure(Exception):
+    """A feature failed on a backend; the message carries the minimal scene and replay command."""
+
+
+def _columns(config):
+    from backends import registry
+    from conformance.runner import make_columns
+    specs = [s.strip() for s in config.getoption("conformance_backend").split(",") if s.strip()]
+    drivers = [d.strip() for d in config.getoption("conformance_driver").split(",") if d.strip()]
+    try:
+        classes = {spec: registry.resolve(spec) for spec in specs}
+    except registry.UnknownBackend as exc:
+        raise pytest.UsageError(str(exc)) from None
+    return make_columns(classes, drivers)
+
+
+def pytest_collection_modifyitems(session, config, items):
+    if not config.getoption("conformance_backend"):
+        return
+    from conformance import features
+    try:
+        selected = features.select(config.getoption("conformance_features"))
+    except features.UnknownFeature as exc:
+        raise pytest.UsageError(str(exc)) from None
+    for column in _columns(config):
+        for feature in selected:
+            label = column.spec if not column.takes_driver else f"{column.spec}/{column.driver}"
+            items.append(ConformanceItem.from_parent(session, name=f"conformance[{feature.id}@{label}]",
+                                                     feature=feature, column=column))
+
+
+class _Workers:
+    """One worker per backend column per pytest process (xdist workers each get their own)."""
+
+    def __init__(self):
+        self.workers = {}
+        self.references = ReferenceCache()
+
+    def get(self, column):
+        key = (column.spec, column.driver)
+        if key not in self.workers:
+            options = {"driver": column.driver} if column.takes_driver else {}
+            worker = BackendWorker(column.spec, options)
+            try:
+                worker.start()
+            except WorkerUnavailable as exc:
+                worker = exc
+            self.workers[key] = worker
+        return self.workers[key]
+
+    def close(self):
+        for worker in self.workers.values():
+            if isinstance(worker, BackendWorker):
+                worker.close()
+
+
+_STATE: dict = {}
+
+
+def _state() -> _Workers:
+    if "workers" not in _STATE:
+        _STATE["workers"] = _Workers()
+    return _STATE["workers"]
+
+
+def pytest_sessionfinish(session, exitstatus):
+    if "workers" in _STATE:
+        _STATE.pop("workers").close()
+
+
+class ConformanceItem(pytest.Item):
+    def __init__(self, *, feature, column, **kwargs):
+        super().__init__(**kwargs)
+        self.feature = feature
+        self.column = column
+        self.add_marker(pytest.mark.conformance)
+
+    def runtest(self):
+        cfg = self.config
+        worker = _state().get(self.column)
+        if isinstance(worker, WorkerUnavailable):
+            pytest.skip(f"backend unavailable: {worker}")
+        if self.feature.id not in worker.hello.capabilities:
+            pytest.skip(f"{worker.hello.name} does not declare {self.feature.id}")
+        out = Path(cfg.getoption("conformance_out")) / self.feature.id / f"{self.column.spec}-{self.column.driver}"
+        out = Path(str(out).replace(":", "_"))
+        size, examples = cfg.getoption("conformance_size"), cfg.getoption("conformance_examples")
+        evaluate = Evaluator(worker, self.feature.policy, _state().references)
+        failures = []
+
+        def record(example, phase, name):
+            if example.failing and phase in ("directed", "minimal"):
+                failures.append((example, name))
+
+        run_directed(self.feature, size, evaluate, record)
+        if examples > 0:
+            run_search(self.feature, SearchConfig(examples, cfg.getoption("conformance_seed"), size,
+                                                  out / "hypothesis"), evaluate, record)
+        if failures:
+            example, name = failures[-1]
+            raise ConformanceFailure(self._message(example, name, out))
+
+    def _message(self, example, name, out):
+        stem = example.scene.content_hash()[:16]
+        meta = dict(example.scene.meta, feature=self.feature.id, status=example.status, name=name)
+        scene_path = Path(out) / artefacts.write_scene(out, "", example.scene.replace(meta=meta), stem)
+        if example.expectation is not None:
+            artefacts.write_images(out, "", stem, example.expectation, example.frame, example.verdict)
+        replay = " ".join(["conformance replay", shlex.quote(str(scene_path)), "--backend", shlex.quote(self.column.spec)]
+                          + (["--driver", self.column.driver] if self.column.takes_driver else []))
+        return (f"{self.feature.id} on {self.column.spec}: {example.status} ({name}): {example.reason}\n"
+                f"minimal scene: {scene_path}\nreplay: {replay}")
+
+    def repr_failure(self, excinfo):
+        if isinstance(excinfo.value, ConformanceFailure):
+            return str(excinfo.value)
+        return super().repr_failure(excinfo)
+
+    def reportinfo(self):
+        return self.path, None, f"{self.feature.id} on {self.column.spec} ({self.feature.section})"

@@ -1,0 +1,127 @@
+"""Bad input at every entrance: one line naming the file and the field, exit code 2, nothing written.
+
+tests/data/bad/ holds hostile scene files; EXPECTED.json says what each message must contain.
+The fuzz test mutates valid scene JSON at random and asserts the loader either accepts it or
+raises SceneError, and that no renderer crashes on what it accepts.
+"""
+import json
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from conformance.scene import Scene, SceneError
+from tests.conftest import run_cli
+
+BAD = Path(__file__).parent / "data" / "bad"
+EXPECTED = json.loads((BAD / "EXPECTED.json").read_text())
+
+
+@pytest.mark.parametrize("name", sorted(EXPECTED))
+def test_bad_scene_file_is_exit_2_naming_the_field(name, capsys, tmp_path):
+    out = tmp_path / "replay"
+    assert run_cli("replay", BAD / name, "--backend", "numba", "--out", out) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1, err
+    assert str(BAD / name) in err and EXPECTED[name] in err, err
+    assert not out.exists()
+
+
+def test_bad_results_folder_for_report_and_compare(tmp_path, capsys):
+    broken = tmp_path / "broken"
+    broken.mkdir()
+    (broken / "results.jsonl").write_text('{"feature": 3}\n')
+    assert run_cli("report", broken) == 2
+    assert "results.jsonl" in capsys.readouterr().err
+    assert run_cli("compare", broken, tmp_path / "missing") == 2
+    assert len(capsys.readouterr().err.strip().splitlines()) == 1
+    assert not (broken / "index.html").exists()
+
+
+def test_bad_expectations_file(tmp_path, capsys):
+    exp = tmp_path / "exp.toml"
+    exp.write_text('[[expect]]\nfeature = "depth.test"\nstatus = "broken"\nreason = "x"\n')
+    assert run_cli("run", "--features", "depth.test", "--expectations", exp, "--out", tmp_path / "o") == 2
+    err = capsys.readouterr().err
+    assert "exp.toml" in err and "status" in err
+    assert not (tmp_path / "o").exists()
+
+
+# ---------------------------------------------------------------- fuzzing the loader
+
+SEED_SCENE = json.loads((BAD / "index_out_of_range.json").read_text())
+SEED_SCENE["passes"][0]["draws"][0]["mesh"].pop("indices")
+
+junk = st.one_of(st.none(), st.booleans(), st.integers(-2**40, 2**40), st.floats(allow_nan=True, allow_infinity=True),
+                 st.text(max_size=5), st.lists(st.integers(-3, 3), max_size=4), st.dictionaries(st.text(max_size=3), st.integers(), max_size=2))
+
+
+def _paths(node, prefix=()):
+    yield prefix
+    if isinstance(node, dict):
+        for k, v in node.items():
+            yield from _paths(v, prefix + (k,))
+    elif isinstance(node, list):
+        for i, v in enumerate(node):
+            yield from _paths(v, prefix + (i,))
+
+
+ALL_PATHS = [p for p in _paths(SEED_SCENE) if p]
+
+
+@st.composite
+def mutated(draw):
+    data = json.loads(json.dumps(SEED_SCENE))
+    for _ in range(draw(st.integers(1, 3))):
+        path = draw(st.sampled_from(ALL_PATHS))
+        node = data
+        try:
+            for key in path[:-1]:
+                node = node[key]
+            if draw(st.booleans()) and isinstance(node, dict):
+                node.pop(path[-1], None)
+            else:
+                node[path[-1]] = draw(junk)
+        except (KeyError, IndexError, TypeError):
+            pass
+    text = json.dumps(data)
+    if draw(st.integers(0, 9)) == 0:
+        text = text[: draw(st.integers(0, len(text)))]
+    return text
+
+
+@settings(max_examples=300, deadline=None, derandomize=True, suppress_health_check=list(HealthCheck))
+@given(mutated())
+def test_loader_accepts_or_names_the_field(text):
+    try:
+        Scene.from_json(text)
+    except SceneError as exc:
+        assert str(exc) and "\n" not in str(exc)
+
+
+@pytest.fixture(scope="module")
+def renderers():
+    from backends.numba_backend import NumbaBackend
+    import reference
+    from conformance.precision import Precision
+    nb = NumbaBackend()
+    return nb, lambda s: reference.render(s, Precision())
+
+
+@settings(max_examples=40, deadline=None, derandomize=True, suppress_health_check=list(HealthCheck))
+@given(mutated())
+def test_accepted_scenes_never_crash_a_renderer(renderers, text):
+    from backends.base import Unsupported
+    try:
+        scene = Scene.from_json(text)
+    except SceneError:
+        return
+    nb, ref = renderers
+    try:
+        frame = nb.render(scene)
+        assert frame.color.shape == (scene.target.height, scene.target.width, 4)
+    except Unsupported:
+        pass
+    expectation = ref(scene)
+    assert expectation.color.shape == (scene.target.height, scene.target.width, 4)
