@@ -34,6 +34,16 @@ def _positive(kind, lo=0):
     return parse
 
 
+def _shard(text):
+    try:
+        index, count = (int(x) for x in text.split("/"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected I/N such as 2/4, got {text!r}") from None
+    if not 1 <= index <= count:
+        raise argparse.ArgumentTypeError(f"need 1 <= I <= N, got {text}")
+    return index, count
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="conformance", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -51,9 +61,20 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--memory-limit", type=_positive(int, 64), default=None, help="MiB of address space per worker")
     run.add_argument("--no-shrink", action="store_true", help="do not shrink failures")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.add_argument("--retries", type=_positive(int), default=0,
+                     help="rerun a failing example up to K times; a changed verdict is a flake")
+    run.add_argument("--shard", type=_shard, default=(1, 1), metavar="I/N",
+                     help="run only shard I of N (feature × backend cells split deterministically)")
+    run.add_argument("--resume", default=None, metavar="DIR",
+                     help="finish an interrupted run in DIR with its recorded settings")
     run.add_argument("--expectations", default=None, help="TOML baseline of known failures (docs/expectations.md)")
     run.add_argument("--write-expectations", default=None, metavar="FILE",
                      help="write this run's failures as a starting baseline")
+
+    merge = sub.add_parser("merge", help="join shard folders into one results folder and report")
+    merge.add_argument("dirs", nargs="+")
+    merge.add_argument("--out", required=True)
+    merge.add_argument("--expectations", default=None)
 
     report = sub.add_parser("report", help="re-render index.html, feature pages and junit.xml from a results folder")
     report.add_argument("dir")
@@ -108,18 +129,40 @@ def _expectations(path):
 
 def cmd_run(args) -> int:
     from conformance import runner
+    exp = _expectations(args.expectations)
+    if args.resume:
+        return _resume(Path(args.resume), exp, args)
     classes = _backend_classes(args.backend)
     feats = _features(args.features)
-    exp = _expectations(args.expectations)
     drivers = [d.strip() for d in args.driver.split(",") if d.strip()] or ["auto"]
     out = Path(args.out)
     if out.exists() and any(out.iterdir()):
-        raise UsageError(f"--out: {out} is not empty (choose a new folder)")
+        raise UsageError(f"--out: {out} is not empty (choose a new folder, or --resume {out})")
     cfg = runner.RunConfig(backends=list(classes), features=feats, out=out, drivers=drivers,
                            examples=args.examples, seed=args.seed, size=args.size, timeout_s=args.timeout,
                            memory_limit_mb=args.memory_limit, shrink=not args.no_shrink,
-                           progress=not args.quiet, expectations=exp, argv=sys.argv[1:])
-    summary = runner.run(cfg, classes)
+                           progress=not args.quiet, expectations=exp, retries=args.retries,
+                           shard=args.shard, argv=sys.argv[1:])
+    return _report_run(runner.run(cfg, classes), out, args)
+
+
+def _resume(out: Path, exp, args) -> int:
+    from conformance import results, runner
+    config = results.read_run(out).get("config")
+    if not config:
+        raise UsageError(f"--resume: {out} has no run.json with a run's settings")
+    classes = _backend_classes(",".join(config["backends"]))
+    cfg = runner.RunConfig(backends=config["backends"], features=_features(",".join(config["features"])),
+                           out=out, drivers=config["drivers"], examples=config["examples"], seed=config["seed"],
+                           size=config["size"], timeout_s=config["timeout_s"],
+                           memory_limit_mb=config["memory_limit_mb"], shrink=config["shrink"],
+                           progress=not args.quiet, expectations=exp, retries=config["retries"],
+                           shard=tuple(config["shard"]), argv=sys.argv[1:])
+    return _report_run(runner.run(cfg, classes, resume=True), out, args)
+
+
+def _report_run(summary: dict, out: Path, args) -> int:
+    from conformance import runner
     print(runner.format_table(summary))
     if args.write_expectations:
         from conformance.expectations import write_baseline
@@ -130,6 +173,17 @@ def cmd_run(args) -> int:
             print(f"{column['spec']}/{column['driver']}: unavailable: {column['unavailable']}")
     print(f"report: {out}/index.html; results: {out}/summary.json, {out}/junit.xml; "
           f"{summary['run']['duration_s']:.1f} s, {summary['run']['reference']['compilations']} reference compilations")
+    return EXIT_UNEXPECTED if summary["unexpected"] else EXIT_OK
+
+
+def cmd_merge(args) -> int:
+    from conformance import merge, runner
+    try:
+        summary = merge.merge([Path(d) for d in args.dirs], Path(args.out), _expectations(args.expectations))
+    except merge.MergeError as exc:
+        raise UsageError(str(exc)) from None
+    print(runner.format_table(summary))
+    print(f"report: {args.out}/index.html")
     return EXIT_UNEXPECTED if summary["unexpected"] else EXIT_OK
 
 
@@ -242,7 +296,7 @@ def cmd_backends(args) -> int:
     return EXIT_OK
 
 
-COMMANDS = {"run": cmd_run, "replay": cmd_replay, "report": cmd_report, "compare": cmd_compare,
+COMMANDS = {"run": cmd_run, "replay": cmd_replay, "report": cmd_report, "compare": cmd_compare, "merge": cmd_merge,
             "list": cmd_list, "backends": cmd_backends}
 
 

@@ -53,13 +53,28 @@ class ReferenceCache:
 class Evaluator:
     """Judges scenes for one backend column under one feature's policy."""
 
-    def __init__(self, worker, policy, references: ReferenceCache):
+    def __init__(self, worker, policy, references: ReferenceCache, retries: int = 0):
         self.worker = worker
         self.policy = policy
         self.references = references
+        self.retries = retries
         self.precision = Precision.from_dict(worker.hello.precision)
 
     def __call__(self, scene) -> Example:
+        """Judge a scene; a failure is rerun up to `retries` times and a changed verdict is a flake."""
+        example = self.once(scene)
+        for attempt in range(1, self.retries + 1):
+            if not example.failing:
+                break
+            again = self.once(scene)
+            if again.status != example.status:
+                example.reason = (f"flake: {example.status} then {again.status} on retry {attempt}; "
+                                  f"first: {example.reason}")
+                example.status = "flake"
+                break
+        return example
+
+    def once(self, scene) -> Example:
         outcome = self.worker.render(scene)
         timings = {"backend_s": round(outcome.seconds, 6)}
         if outcome.kind == "unsupported":

@@ -14,10 +14,12 @@ from pathlib import Path
 RESULTS = "results.jsonl"
 SUMMARY = "summary.json"
 RUN = "run.json"
+CELLS = "cells.jsonl"
 SCHEMA = "conformance-results/1"
 
-# Worst-of order for verdicts, best to worst (piglit's order).
-RANKED = ("pass", "warn", "fail", "timeout", "crash")
+# Worst-of order for verdicts, best to worst (piglit's order, with a flake — a verdict that
+# changed when the same scene was rendered again — between a warning and a failure).
+RANKED = ("pass", "warn", "flake", "fail", "timeout", "crash")
 # Statuses outside the ranking: they neither pass nor fail a feature.
 NEUTRAL = ("unsupported", "skip")
 # A result the harness cannot vouch for; always unexpected.
@@ -92,6 +94,41 @@ def read_records(out: Path) -> list:
     return records
 
 
+def mark_cell_done(out: Path, key: list):
+    """Record that a feature × column cell finished, so --resume can skip it."""
+    with open(Path(out) / CELLS, "a", encoding="utf-8") as fh:
+        fh.write(json.dumps(key) + "\n")
+        fh.flush()
+        os.fsync(fh.fileno())
+
+
+def read_done_cells(out: Path) -> set:
+    path = Path(out) / CELLS
+    if not path.exists():
+        return set()
+    done = set()
+    for line in path.read_text(encoding="utf-8").splitlines(keepends=True):
+        if line.endswith("\n"):
+            try:
+                done.add(tuple(json.loads(line)))
+            except (json.JSONDecodeError, TypeError):
+                break
+    return done
+
+
+def drop_records(out: Path, predicate):
+    """Rewrite results.jsonl without the records `predicate` selects (atomically)."""
+    path = Path(out) / RESULTS
+    kept = [r for r in read_records(out) if not predicate(r)]
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "w", encoding="utf-8") as fh:
+        for r in kept:
+            fh.write(json.dumps(r, sort_keys=True, allow_nan=False) + "\n")
+        fh.flush()
+        os.fsync(fh.fileno())
+    os.replace(tmp, path)
+
+
 def read_run(out: Path) -> dict:
     path = Path(out) / RUN
     return json.loads(path.read_text(encoding="utf-8")) if path.exists() else {}
@@ -145,17 +182,24 @@ def summarize_row(records: list) -> dict:
     }
 
 
+def _row_order(run_info: dict):
+    """Rows in catalogue order, then column order, however the records were interleaved."""
+    features = {f: i for i, f in enumerate(run_info.get("features", []))}
+    columns = {(c.get("backend"), c.get("driver")): i for i, c in enumerate(run_info.get("columns", []))}
+    return lambda row: (features.get(row["feature"], len(features)), row["feature"],
+                        columns.get((row["backend"], row["driver"]), len(columns)), row["backend"], row["driver"])
+
+
 def summarize(records: list, run_info: dict, expectations=None) -> dict:
     """The summary of a folder's records; expectations (if any) map statuses first."""
     groups: dict = {}
     for r in records:
         groups.setdefault(row_key(r), []).append(r)
-    rows = [summarize_row(rs) for rs in groups.values()]
+    rows = sorted((summarize_row(rs) for rs in groups.values()), key=_row_order(run_info))
     if expectations is not None:
         from conformance.expectations import apply
         rows = apply(rows, expectations)
-    columns = sorted({(r["backend"], r["driver"]) for r in rows}, key=lambda c: [
-        (r["backend"], r["driver"]) for r in rows].index(c))
+    columns = list(dict.fromkeys((r["backend"], r["driver"]) for r in rows))
     totals = {}
     for backend, driver in columns:
         mine = [r for r in rows if (r["backend"], r["driver"]) == (backend, driver)]

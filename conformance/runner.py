@@ -10,6 +10,7 @@ import datetime as _dt
 import inspect
 import platform
 import shlex
+import shutil
 import socket
 import sys
 import time
@@ -39,7 +40,16 @@ class RunConfig:
     shrink: bool = True
     progress: bool = True
     expectations: object = None
+    retries: int = 0
+    shard: tuple = (1, 1)
     argv: list = field(default_factory=list)
+
+    def to_dict(self) -> dict:
+        """What `--resume` needs to continue this run exactly."""
+        return {"backends": list(self.backends), "drivers": list(self.drivers),
+                "features": [f.id for f in self.features], "examples": self.examples, "seed": self.seed,
+                "size": self.size, "timeout_s": self.timeout_s, "memory_limit_mb": self.memory_limit_mb,
+                "shrink": self.shrink, "retries": self.retries, "shard": list(self.shard)}
 
 
 @dataclass
@@ -101,7 +111,7 @@ class Recorder:
         self.cfg = cfg
         self.writer = writer
         self.worst_pass: dict = {}
-        self.replay_prefix = "conformance replay"
+        self.cell: list = []
 
     def __call__(self, column: Column, feature, example: Example, phase: str, name: str):
         scene = example.scene
@@ -118,7 +128,7 @@ class Recorder:
         if wants_images and example.expectation is not None:
             paths.update(artefacts.write_images(self.cfg.out, sub, stem, example.expectation, example.frame,
                                                 example.verdict))
-        replay = " ".join([self.replay_prefix, shlex.quote(str(Path(self.cfg.out) / scene_path)),
+        replay = " ".join(["conformance replay", shlex.quote(str(Path(self.cfg.out) / scene_path)),
                            "--backend", shlex.quote(column.spec)]
                           + (["--driver", shlex.quote(column.driver)] if column.takes_driver else []))
         self.writer.append({
@@ -127,6 +137,7 @@ class Recorder:
             "status": example.status, "reason": example.reason, "score": example.score,
             "metrics": {k: v for k, v in example.metrics.items() if k != "traceback"},
             "artefacts": paths, "replay": replay, "timings": example.timings, "time": _now(),
+            "cell": self.cell,
         })
 
 
@@ -164,42 +175,78 @@ def start_columns(columns: list, cfg: RunConfig):
             column.unavailable = str(exc)
 
 
-def run(cfg: RunConfig, backend_classes: dict) -> dict:
-    """Run everything; returns the summary (also written to summary.json)."""
+def cells(features: list, columns: list, shard: tuple = (1, 1)) -> list:
+    """The work of a run, feature × column in catalogue order; shard (I, N) keeps every Nth."""
+    index, count = shard
+    every = [(f, c) for f in features for c in columns]
+    return [cell for k, cell in enumerate(every) if k % count == index - 1]
+
+
+def cell_key(feature, column: Column) -> list:
+    return [feature.id, column.spec, column.driver]
+
+
+def run(cfg: RunConfig, backend_classes: dict, resume: bool = False) -> dict:
+    """Run every cell not already done; returns the summary (also written to summary.json).
+
+    With resume, cells recorded as done in cells.jsonl are kept; the records of a cell that
+    was cut off are dropped and the cell runs again from its start, with the same seed, so
+    the result equals an uninterrupted run.
+    """
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
     started = time.time()
     columns = make_columns(backend_classes, cfg.drivers)
-    start_columns(columns, cfg)
-    run_info = {
-        "started": _now(), "argv": cfg.argv, "seed": cfg.seed, "examples": cfg.examples, "size": cfg.size,
-        "timeout_s": cfg.timeout_s, "features": [f.id for f in cfg.features], "host": socket.gethostname(),
-        "platform": platform.platform(), "versions": versions(),
-        "columns": [{"backend": c.backend, "driver": c.driver_name, "spec": c.spec,
-                     "describe": c.worker.hello.describe if c.worker and c.worker.hello else {},
-                     "precision": c.worker.hello.precision if c.worker and c.worker.hello else {},
-                     "unavailable": c.unavailable} for c in columns],
-    }
+    todo = cells(cfg.features, columns, cfg.shard)
+    done = results.read_done_cells(out) if resume else set()
+    if resume:
+        keep = {tuple(k) for k in done}
+        results.drop_records(out, lambda r: tuple(r.get("cell", ())) not in keep)
+    pending = [(f, c) for f, c in todo if tuple(cell_key(f, c)) not in done]
+    start_columns([c for c in columns if any(c is pc for _, pc in pending)], cfg)
+    run_info = results.read_run(out) if resume else {}
+    run_info.update({
+        "started": run_info.get("started", _now()), "argv": cfg.argv, "seed": cfg.seed,
+        "examples": cfg.examples, "size": cfg.size, "timeout_s": cfg.timeout_s,
+        "features": [f.id for f in cfg.features], "host": socket.gethostname(),
+        "platform": platform.platform(), "versions": versions(), "config": cfg.to_dict(),
+        "shard": list(cfg.shard),
+    })
+    known = {(c["spec"], c["requested_driver"]): c for c in run_info.get("columns", [])}
+    run_info["columns"] = [_column_info(c, known.get((c.spec, c.driver))) for c in columns]
     results.write_json_atomic(out / results.RUN, run_info)
     writer = results.ResultsWriter(out)
     recorder = Recorder(cfg, writer)
     references = ReferenceCache()
-    progress = Progress(len(cfg.features) * len(columns), cfg.progress)
+    progress = Progress(len(pending), cfg.progress)
     try:
-        for feature in cfg.features:
-            for column in columns:
-                _run_cell(cfg, feature, column, recorder, references)
-                progress.step(f"{feature.id} on {column.backend}/{column.driver_name}")
+        for feature, column in pending:
+            recorder.cell = cell_key(feature, column)
+            _run_cell(cfg, feature, column, recorder, references)
+            results.mark_cell_done(out, recorder.cell)
+            progress.step(f"{feature.id} on {column.backend}/{column.driver_name}")
     finally:
         writer.close()
         for column in columns:
             if column.worker:
                 column.worker.close()
+    run_info = results.read_run(out)
     run_info["finished"] = _now()
     run_info["duration_s"] = round(time.time() - started, 3)
     run_info["reference"] = reference_info()
     results.write_json_atomic(out / results.RUN, run_info)
     return finish(out, cfg.expectations)
+
+
+def _column_info(column: Column, previous: dict | None) -> dict:
+    """A column's identity for run.json; a resumed run keeps what an earlier start learned."""
+    hello = column.worker.hello if column.worker and column.worker.hello else None
+    if hello is None and previous:
+        return previous
+    return {"backend": column.backend, "driver": column.driver_name, "spec": column.spec,
+            "requested_driver": column.driver,
+            "describe": hello.describe if hello else {}, "precision": hello.precision if hello else {},
+            "unavailable": column.unavailable}
 
 
 def finish(out: Path, expectations=None) -> dict:
@@ -230,10 +277,12 @@ def _run_cell(cfg: RunConfig, feature, column: Column, recorder: Recorder, refer
             record(Example(scene, "unsupported", reason=f"{column.backend} does not declare {feature.id}"),
                    "directed", name)
         return
-    evaluate = Evaluator(column.worker, feature.policy, references)
+    evaluate = Evaluator(column.worker, feature.policy, references, retries=cfg.retries)
     run_directed(feature, cfg.size, evaluate, record)
     if cfg.examples > 0:
-        database = Path(cfg.out) / "hypothesis" / f"{column.backend}-{column.driver_name}"
+        database = Path(cfg.out) / "hypothesis" / feature.id / f"{column.backend}-{column.driver_name}"
+        if database.exists():
+            shutil.rmtree(database)     # a cell starts from nothing, so a resumed cell replays identically
         run_search(feature, SearchConfig(cfg.examples, cfg.seed, cfg.size, database, cfg.shrink),
                    evaluate, record)
 

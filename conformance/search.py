@@ -6,6 +6,8 @@ same scene twice and hypothesis's final replay of the minimal example agrees wit
 """
 from __future__ import annotations
 
+import importlib
+import pkgutil
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -18,6 +20,29 @@ from hypothesis.errors import HypothesisException
 
 SHRINK_BUDGET_CALLS = 150   # renders spent shrinking one failure; enough for scenes of tens of triangles
 SHRINK_BUDGET_S = 90.0      # and wall time, so one stubborn feature cannot stall a CI run
+
+
+PACKAGES = ("conformance", "reference", "backends", "reports")
+
+
+def preload_modules():
+    """Import every module of this project before generating anything.
+
+    Hypothesis mixes constants found in the source of the *local* modules loaded at the time
+    into what it generates, so a module imported lazily half-way through a run (say, the
+    report writer after the first failure) would change the scenes later features get. With
+    everything loaded up front, one seed gives one sequence of scenes, whether a run is
+    whole, resumed or sharded.
+    """
+    for name in PACKAGES:
+        package = importlib.import_module(name)
+        for info in pkgutil.walk_packages(package.__path__, prefix=f"{name}."):
+            if info.name.rsplit(".", 1)[-1] in ("__main__", "pytest_plugin"):
+                continue
+            try:
+                importlib.import_module(info.name)
+            except ImportError:
+                pass        # an optional dependency missing here: it cannot load later either
 
 
 class _Failed(Exception):
@@ -49,6 +74,7 @@ def run_search(feature, config: SearchConfig, evaluate: Callable, record: Callab
 
     Returns the minimal failing Example, or None.
     """
+    preload_modules()
     cache: dict = {}
     state = {"failing": None, "shrink_calls": 0, "shrink_started": None, "index": 0}
 

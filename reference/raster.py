@@ -100,9 +100,8 @@ def _edge_setup(t):
 def _fold_window(env, t, setup, xs, ys, state):
     """Fold one triangle into one window of samples (xs (ww,), ys (wh,)) of every candidate.
 
-    state = (ideal colour (4,wh,ww), ideal raw depth (wh,ww), other candidates' colour
-             (4,K-1,wh,ww), every candidate's stored depth (K,wh,ww)); only the first two
-             carry derivatives.
+    state = (colour (4,K,wh,ww), unquantised depth (K,wh,ww), depth as stored (K,wh,ww),
+             the geometry id that stored it (K,wh,ww)); the first two carry derivatives.
     """
     abc, lz, lw = setup
     off = env["offsets"] * t["delta"]                  # (K, 2) sample moves of the candidates
@@ -134,7 +133,7 @@ def _fold_window(env, t, setup, xs, ys, state):
     frag = inside & (zn >= -mclip) & (zn <= 1.0 + mclip)              # 0 ≤ z ≤ w (w > 0 by coverage)
 
     def draw(state):
-        color0, dr0, color_r, dq = state
+        color, dr, dq, gid = state
         u0 = [t["q"][i] * jnp.maximum(e0[i], 0.0) for i in range(3)]  # at the unmoved sample
         su = u0[0] + u0[1] + u0[2]
         inv = 1.0 / jnp.where(su > 0, su, 1.0)
@@ -149,14 +148,14 @@ def _fold_window(env, t, setup, xs, ys, state):
         step = lax.cond(env["depth_code"] == 3,
                         lambda: quantize.ulp32(jnp, jnp.maximum(dq_in, dq)),
                         lambda: jnp.full_like(dq, env["depth_step"]))
-        beta = env["beta"][:, None, None]
+        # z-fighting bias, except against a depth this very geometry stored (GL invariance)
+        beta = jnp.where(gid == t["gid"], 0.0, env["beta"][:, None, None])
         ok = _depth_pass(t["func"], dq_in - dq, beta * env["depth_ulps"] * step, beta)
         ok = frag & (~t["test"] | ok)
         wr = ok & t["write"]
-        color0 = jnp.where(ok[0][None], col, color0)
-        dr0 = jnp.where(wr[0], depth[0], dr0)
-        color_r = jnp.where(ok[None, 1:], lax.stop_gradient(col)[:, None], color_r)
-        return color0, dr0, color_r, jnp.where(wr, dq_in, dq)
+        color = jnp.where(ok[None], col[:, None], color)
+        return (color, jnp.where(wr, depth, dr), jnp.where(wr, dq_in, dq),
+                jnp.where(wr, t["gid"], gid))
 
     return lax.cond(jnp.any(frag), draw, lambda s: s, state)
 
@@ -168,11 +167,11 @@ def _step(env, xs, ys, win, carry, t):
     th, tw = ys.shape[0], xs.shape[0]
 
     def clear(state):
-        color0, dr0, color_r, dq = state
+        color, dr, dq, gid = state
         cc, cd = t["clear_c"], t["clear_d"]
         c = env["clear_color"]
-        return (jnp.where(cc, c[:, None, None], color0), jnp.where(cd, env["clear_depth"], dr0),
-                jnp.where(cc, c[:, None, None, None], color_r), jnp.where(cd, env["clear_dq"], dq))
+        return (jnp.where(cc, c[:, None, None, None], color), jnp.where(cd, env["clear_depth"], dr),
+                jnp.where(cd, env["clear_dq"], dq), jnp.where(cd, -1, gid))
 
     carry = lax.cond(t["clear_c"] | t["clear_d"], clear, lambda s: s, carry)
     setup = _edge_setup(t)
@@ -194,17 +193,18 @@ def _step(env, xs, ys, win, carry, t):
         oy = ((wy0 + i // jnp.maximum(nx, 1)) * wh).astype(jnp.int32)
         ox = ((wx0 + i % jnp.maximum(nx, 1)) * ww).astype(jnp.int32)
         z0 = jnp.int32(0)
-        color0, dr0, color_r, dq = state
-        part = (lax.dynamic_slice(color0, (z0, oy, ox), (4, wh, ww)),
-                lax.dynamic_slice(dr0, (oy, ox), (wh, ww)),
-                lax.dynamic_slice(color_r, (z0, z0, oy, ox), color_r.shape[:2] + (wh, ww)),
-                lax.dynamic_slice(dq, (z0, oy, ox), dq.shape[:1] + (wh, ww)))
+        color, dr, dq, gid = state
+        K = dq.shape[0]
+        part = (lax.dynamic_slice(color, (z0, z0, oy, ox), (4, K, wh, ww)),
+                lax.dynamic_slice(dr, (z0, oy, ox), (K, wh, ww)),
+                lax.dynamic_slice(dq, (z0, oy, ox), (K, wh, ww)),
+                lax.dynamic_slice(gid, (z0, oy, ox), (K, wh, ww)))
         part = _fold_window(env, t, setup, lax.dynamic_slice(xs, (ox,), (ww,)),
                             lax.dynamic_slice(ys, (oy,), (wh,)), part)
-        return (lax.dynamic_update_slice(color0, part[0], (z0, oy, ox)),
-                lax.dynamic_update_slice(dr0, part[1], (oy, ox)),
-                lax.dynamic_update_slice(color_r, part[2], (z0, z0, oy, ox)),
-                lax.dynamic_update_slice(dq, part[3], (z0, oy, ox)))
+        return (lax.dynamic_update_slice(color, part[0], (z0, z0, oy, ox)),
+                lax.dynamic_update_slice(dr, part[1], (z0, oy, ox)),
+                lax.dynamic_update_slice(dq, part[2], (z0, oy, ox)),
+                lax.dynamic_update_slice(gid, part[3], (z0, oy, ox)))
 
     return lax.fori_loop(0, n, visit, carry), None
 
@@ -223,7 +223,7 @@ def _samples(env, th, tw):
     """Window coordinates of the tile's sample columns and rows: (sample index + ½)/k, which is
     i + (a + ½)/k for pixel i and subsample a."""
     xs = (env["x0"] + jnp.arange(tw, dtype=jnp.float64) + 0.5) / env["k"]
-    ys = (env["y0"] + jnp.arange(th, dtype=jnp.float64) * 1.01 + 0.5) / env["k"]
+    ys = (env["y0"] + jnp.arange(th, dtype=jnp.float64) + 0.5) / env["k"]
     return xs, ys
 
 
@@ -235,17 +235,18 @@ def tile_program(tri, env, th, tw):
     """Render one th×tw tile of samples for every candidate, plus the ideal's sensitivities.
 
     th and tw must be multiples of min(WINDOW, th) and min(WINDOW, tw). Returns color
-    (4,K,th,tw), depth as stored (K,th,tw), and the tangents of the ideal's unquantised colour
-    (D,4,th,tw) and depth (D,th,tw) along the D tangent directions.
+    (4,K,th,tw), depth as stored (K,th,tw), and the sensitivities (4,th,tw) and (th,tw): the
+    sum over the tangent directions of |derivative| of the unquantised colour and depth, the
+    largest over the candidates.
     """
     _TRACES[0] += 1
     xs, ys = _samples(env, th, tw)
     win = (min(WINDOW, th), min(WINDOW, tw))
     K = env["offsets"].shape[0]
     clear = env["clear_color"]
-    init = (jnp.broadcast_to(clear[:, None, None], (4, th, tw)), jnp.full((th, tw), env["clear_depth"]),
-            jnp.broadcast_to(clear[:, None, None, None], (4, K - 1, th, tw)),
-            jnp.full((K, th, tw), env["clear_dq"]))
+    init = (jnp.broadcast_to(clear[:, None, None, None], (4, K, th, tw)),
+            jnp.full((K, th, tw), env["clear_depth"]), jnp.full((K, th, tw), env["clear_dq"]),
+            jnp.full((K, th, tw), -1, dtype=jnp.int32))
 
     def run(V, attrs, z):
         rows = dict(tri, V=V, attrs=attrs, z=z)
@@ -268,7 +269,9 @@ def tile_program(tri, env, th, tw):
         return jax.jvp(run, (V, attrs, z), (dV, dA, dZ))
 
     primal, tangent = jax.vmap(jvp, out_axes=(None, 0))(tV, tA, tZ)
-    color0, _, color_r, dq = primal
-    tcolor, tdepth, _, _ = tangent
-    color = jnp.concatenate([color0[:, None], color_r], axis=1)        # (4, K, th, tw)
-    return color, dq, tcolor, tdepth
+    color, _, dq, _ = primal
+    # |∂c/∂x|δ + |∂c/∂y|δ + |∂c/∂a|ε|a| per candidate, then the largest over the candidates:
+    # a backend may match any candidate, and each moves with the snap as the ideal does.
+    sens_c = jnp.max(jnp.sum(jnp.abs(tangent[0]), axis=0), axis=1)    # (4, th, tw)
+    sens_d = jnp.max(jnp.sum(jnp.abs(tangent[1]), axis=0), axis=0)    # (th, tw)
+    return color, dq, sens_c, sens_d

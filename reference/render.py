@@ -86,16 +86,16 @@ def render(scene: Scene, precision: Precision | None = None) -> Expectation:
     Kc = ambiguity.N_CANDIDATES
     color_s = np.empty((Kc, Hs + th, Ws + tw, 4))
     depth_s = np.empty((Kc, Hs + th, Ws + tw))
-    tcol_s = np.empty((3, Hs + th, Ws + tw, 4))
-    tdep_s = np.empty((3, Hs + th, Ws + tw))
+    sens_cs = np.empty((1, Hs + th, Ws + tw, 4))
+    sens_ds = np.empty((1, Hs + th, Ws + tw))
     for (y0, x0), index in zip(tiles, keep):
         rows = pad_rows(table, index, size)
         out = raster.tile_program(rows, dict(env, x0=np.float64(x0), y0=np.float64(y0)), th=th, tw=tw)
-        c, d, tc, td = (np.asarray(o) for o in out)
+        c, d, sc, sd = (np.asarray(o) for o in out)
         color_s[:, y0:y0 + th, x0:x0 + tw] = c.transpose(1, 2, 3, 0)
         depth_s[:, y0:y0 + th, x0:x0 + tw] = d
-        tcol_s[:, y0:y0 + th, x0:x0 + tw] = tc.transpose(0, 2, 3, 1)
-        tdep_s[:, y0:y0 + th, x0:x0 + tw] = td
+        sens_cs[0, y0:y0 + th, x0:x0 + tw] = sc.transpose(1, 2, 0)
+        sens_ds[0, y0:y0 + th, x0:x0 + tw] = sd
     t_raster = time.perf_counter()
 
     def resolve(a):                      # box filter over each pixel's k×k samples
@@ -104,14 +104,14 @@ def render(scene: Scene, precision: Precision | None = None) -> Expectation:
         return a.reshape(shape).mean(axis=(2, 4))
 
     colors = quantize.quantize_color(resolve(color_s), target.color_format)
-    sens_c = np.sum(np.abs(resolve(tcol_s)), axis=0)
+    sens_c = resolve(sens_cs)[0]
     tol_c = ambiguity.color_tolerance(colors[0], sens_c, target.color_format, precision)
     amb = ambiguity.disagreement(colors, tol_c)
     depth = depth_c = tol_d = None
     if has_depth:
         depth_c = resolve(depth_s)
         depth = depth_c[0]
-        tol_d = ambiguity.depth_tolerance(depth, np.sum(np.abs(resolve(tdep_s)), axis=0), fmt, precision)
+        tol_d = ambiguity.depth_tolerance(depth, resolve(sens_ds)[0], fmt, precision)
         amb = amb | ambiguity.disagreement(depth_c, tol_d)
     stencil = (np.full((H, W), target.clear_stencil, dtype=np.uint8) if target.stencil_bits else None)
     for a in (colors, tol_c, depth_c, tol_d):

@@ -35,7 +35,7 @@ MAX_2D_COORD = 2.0 ** 40        # beyond this many pixels the 2DH form is better
 GRID_NOISE = 2.0 ** -32         # float64 noise below this (relative) is snapped to the grid
 
 FIELDS = ("V", "cr", "det", "q", "z", "attrs", "mat", "lkind", "lvec", "lcol", "nl", "shade",
-          "valid", "cull", "test", "func", "write", "delta", "clear_c", "clear_d", "bbox")
+          "valid", "cull", "test", "func", "write", "delta", "clear_c", "clear_d", "bbox", "gid")
 
 
 @dataclass
@@ -126,10 +126,12 @@ def _empty(n: int) -> dict:
             "lcol": np.zeros((n, 8, 3), f8), "nl": np.zeros(n, i4), "shade": np.zeros(n, i4),
             "valid": np.zeros(n, b), "cull": np.zeros(n, i4), "test": np.zeros(n, b),
             "func": np.zeros(n, i4), "write": np.zeros(n, b), "delta": np.zeros(n, f8),
-            "clear_c": np.zeros(n, b), "clear_d": np.zeros(n, b), "bbox": np.zeros((n, 4), f8)}
+            "clear_c": np.zeros(n, b), "clear_d": np.zeros(n, b), "bbox": np.zeros((n, 4), f8),
+            "gid": np.full(n, -1, i4), "_key": np.full((n, 13), np.nan, f8)}
 
 
-def _draw_rows(scene: Scene, pas, draw, lights, snap: SnapModel, has_depth: bool) -> dict | None:
+def _draw_rows(scene: Scene, pas, draw, lights, snap: SnapModel, has_depth: bool,
+               chain_ids: dict) -> dict | None:
     mesh = draw.mesh
     tri = triangle_indices(mesh)
     if tri.shape[0] == 0:
@@ -192,6 +194,13 @@ def _draw_rows(scene: Scene, pas, draw, lights, snap: SnapModel, has_depth: bool
     rows["write"][:] = test and bool(draw.state.depth_write)
     rows["func"][:] = DEPTH_FUNCS.index(draw.state.depth_func)
     rows["delta"][:] = np.where(exact, 0.0, snap.delta)
+    # Geometry key: the same input vertices through the same matrices. GL's invariance rule
+    # makes such a triangle produce the very same depths every time it is drawn, so a depth
+    # tie with itself is exact and not a z-fighting ambiguity.
+    chain = b"".join(np.ascontiguousarray(m, dtype=np.float64).tobytes() for m in
+                     [draw.model, *scene.node_matrices(draw), pas.view, pas.projection])
+    rows["_key"][:, 0] = chain_ids.setdefault(chain, len(chain_ids))
+    rows["_key"][:, 1:] = p4[tri].reshape(n, 12)
     return rows
 
 
@@ -199,15 +208,22 @@ def build_table(scene: Scene, snap: SnapModel) -> dict:
     """All triangles of all passes in drawing order; a pass's clears ride on its first row
     (a pass without triangles contributes one invisible row that only clears)."""
     has_depth = scene.target.depth_format != "none"
-    parts = []
+    parts, chain_ids = [], {}
     for pas in scene.passes:
         lights = transform.lights_to_view(pas.lights, np.asarray(pas.view, dtype=np.float64))
-        rows = [r for d in pas.draws if (r := _draw_rows(scene, pas, d, lights, snap, has_depth))]
+        rows = [r for d in pas.draws
+                if (r := _draw_rows(scene, pas, d, lights, snap, has_depth, chain_ids))]
         block = _concat(rows) if rows else _empty(1)
         block["clear_c"][0] = "color" in pas.clear
         block["clear_d"][0] = "depth" in pas.clear
         parts.append(block)
-    return _concat(parts)
+    table = _concat(parts)
+    key = table.pop("_key")
+    real = ~np.isnan(key[:, 0])
+    if real.any():
+        _, inverse = np.unique(key[real], axis=0, return_inverse=True)
+        table["gid"][real] = inverse.reshape(-1).astype(np.int32)
+    return table
 
 
 def _concat(parts: list[dict]) -> dict:

@@ -338,17 +338,34 @@ def test_clear_lists_and_passes():
 
 
 def test_depth_ties_are_ambiguous_under_the_declared_depth_error():
-    # Two coplanar quads: `less` rejects the second in exact arithmetic, but a backend whose
-    # depth is off by a step may let it through: the candidates must allow both.
+    # Two coplanar but different triangulations of one square: `less` rejects the second in
+    # exact arithmetic, but a backend's depths for different triangles may differ by a step:
+    # the candidates must allow both (z-fighting).
     first = quad(-1, -1, 1, 1, z=0.5, color=RED)
-    second = quad(-1, -1, 1, 1, z=0.5, color=BLUE)
-    e = render(scene(first, second))
+    p = [(-1, -1, 0.5), (1, -1, 0.5), (-1, 1, 0.5), (1, -1, 0.5), (1, 1, 0.5), (-1, 1, 0.5)]
+    other = tri(p, BLUE)                                   # split along the other diagonal
+    e = render(scene(first, other))
     assert covered(e, RED).all()
     assert e.ambiguous.all()
     assert np.any(np.all(e.color_candidates == np.asarray(BLUE, float), axis=-1), axis=0).all()
     # well separated depths are not ambiguous
     e = render(scene(first, quad(-1, -1, 1, 1, z=0.6, color=BLUE)))
     assert not e.ambiguous.any()
+
+
+@pytest.mark.parametrize("func, second_wins", [("less", False), ("lequal", True),
+                                               ("greater", False), ("gequal", True),
+                                               ("equal", True), ("notequal", False)])
+def test_identical_geometry_drawn_twice_ties_exactly(func, second_wins):
+    # GL's invariance rule: the same vertices through the same matrices give the same depths,
+    # so `less` and `lequal` (say) must be told apart on a redraw: no candidate excuses either.
+    first = quad(-0.5, -1, 1, 1, z=0.3, color=RED)
+    again = quad(-0.5, -1, 1, 1, z=0.3, color=BLUE, state=RenderState(depth_func=func))
+    e = render(scene(first, again))
+    win, lose = (BLUE, RED) if second_wins else (RED, BLUE)
+    assert covered(e, win)[:, 4:].all()
+    assert not e.ambiguous.any()
+    assert not np.any(np.all(e.color_candidates == np.asarray(lose, float), axis=-1)[:, :, 4:])
 
 
 # ---------------------------------------------------------------- interpolation and clipping
@@ -517,3 +534,17 @@ def test_reference_never_imports_backends():
         assert not re.search(r"^\s*(from|import)\s+backends", text, re.M), path
         for m in re.finditer(r"^\s*from\s+conformance(\.\w+)?\s+import|^\s*import\s+conformance(\.\w+)?", text, re.M):
             assert (m.group(1) or m.group(2)) in (".scene", ".precision"), (path, m.group(0))
+
+
+def test_tiles_are_stitched_where_the_target_is_wider_than_a_tile():
+    # 130 px wide: two tiles of 128 samples; red ramps linearly from the left to the right
+    # border, r = (x_ndc + 1)/2 = x_win/130 at every pixel centre (w = 1: affine).
+    width = 130
+    target = Target(width=width, height=4, color_format="rgba32f", depth_format="none")
+    ramp = Draw(mesh=Mesh(positions=[(-1, -1, .5), (1, -1, .5), (1, 1, .5), (-1, -1, .5), (1, 1, .5), (-1, 1, .5)],
+                          colors=[(0, 0, 0, 1), (1, 0, 0, 1), (1, 0, 0, 1), (0, 0, 0, 1), (1, 0, 0, 1), (0, 0, 0, 1)]))
+    e = render(scene(ramp, target=target))
+    assert e.info["tiles"] == 2
+    want = (np.arange(width) + 0.5) / width
+    np.testing.assert_allclose(e.color[..., 0], np.broadcast_to(want, (4, width)), atol=1e-7)
+    assert not e.ambiguous.any()
