@@ -38,7 +38,7 @@ CAPABILITIES = frozenset({
     "raster.coverage", "raster.interpolation",
     "depth.test", "depth.precision",
     "light.phong", "shade.flat", "shade.gouraud", "shade.phong",
-    "aa.supersample",
+    "aa.supersample", "robust.degenerate", "robust.extreme",
 })
 
 # moderngl's comparison strings (ctx.depth_func)

@@ -29,7 +29,7 @@ CAPABILITIES = frozenset({
     "mesh.triangles", "mesh.strip", "mesh.fan", "transform.affine", "transform.view",
     "scenegraph.hierarchy", "projection.orthographic", "projection.perspective", "clip.frustum",
     "raster.coverage", "raster.interpolation", "depth.test", "depth.precision", "light.phong",
-    "shade.flat", "shade.gouraud", "shade.phong", "aa.supersample",
+    "shade.flat", "shade.gouraud", "shade.phong", "aa.supersample", "robust.degenerate", "robust.extreme",
 })
 
 # The fields of the Scene contract this renderer understands; any other field (a later
@@ -88,6 +88,7 @@ class NumbaBackend:
     """
 
     name = "numba"
+    CAPABILITIES = CAPABILITIES     # declared without an instance, for `conformance list`
     _warmed = False
 
     def __init__(self, *, fill_rule: str = "top-left", interpolation: str = "perspective",

@@ -44,7 +44,7 @@ def register(feature: Feature) -> Feature:
 
 
 def _load_families():
-    from conformance.features import core  # noqa: F401  (registers on import)
+    from conformance.features import core, robust  # noqa: F401  (register on import)
 
 
 def all_features() -> list:
