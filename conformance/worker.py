@@ -182,7 +182,13 @@ class BackendWorker:
 
     def render(self, scene) -> RenderOutcome:
         """Render one scene; a dead or hung worker becomes a crash/timeout outcome, then restarts."""
-        if self._proc is None or not self._proc.is_alive():
+        if self._proc is not None and not self._proc.is_alive():
+            # The driver died while idle: a crash all the same; it is reported on the example
+            # that found it, and the next example gets a fresh worker.
+            code = self._proc.exitcode
+            self._stop_process()
+            return RenderOutcome("crash", detail=f"worker died before this example ({_describe_exit(code)})")
+        if self._proc is None:
             try:
                 self.start()
             except WorkerUnavailable as exc:

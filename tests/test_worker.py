@@ -52,3 +52,14 @@ def test_unavailable_backend_says_why():
 def test_unknown_module_says_which():
     with pytest.raises(WorkerUnavailable, match="no_such_module"):
         BackendWorker("no_such_module:Thing").start()
+
+
+def test_worker_dead_between_examples_is_reported_once(worker):
+    import os
+    import signal
+    import time
+    os.kill(worker.pid(), signal.SIGKILL)
+    time.sleep(0.5)
+    out = worker.render(scene())
+    assert out.kind == "crash" and "died before this example" in out.detail and "SIGKILL" in out.detail
+    assert worker.render(scene()).kind == "ok"
