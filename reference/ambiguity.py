@@ -7,7 +7,10 @@ diagonal neighbour that leans the same way (dEQP's "try the vertex snapped both 
 triangle that lies inside the clip volume with every vertex on the grid cannot be moved by
 snapping, so its δ is 0 and its edges (the top-left rule included) must be met exactly.
 Candidates 9 and 10 bias every depth comparison and the near/far clip by the declared depth
-error in favour of and against the incoming fragment (z-fighting).
+error in favour of and against the incoming fragment (z-fighting), except against a depth the
+same geometry stored (GL's invariance rule makes a redraw tie exactly); they also decide the
+highlight rule "N·L > 0" with a margin of ±ε (more and less highlight), the one discontinuity
+of the lighting model, where a float backend's N·L may fall on either side.
 
 Tolerance per channel: half the output step + declared shading error + sensitivity, where the
 sensitivity is |∂c/∂x|·δ + |∂c/∂y|·δ + |∂c/∂a|·ε·|a| from forward-mode derivatives of the
@@ -26,6 +29,7 @@ OFFSETS = np.array([(0, 0),
                     (-1, -1), (0, -1), (1, -1), (-1, 0), (1, 0), (-1, 1), (0, 1), (1, 1),
                     (0, 0), (0, 0)], dtype=np.float64)
 BETA = np.array([0, 0, 0, 0, 0, 0, 0, 0, 0, 1, -1], dtype=np.float64)
+VARIANT = np.array([0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 2], dtype=np.int32)   # lighting.shade variant
 N_CANDIDATES = OFFSETS.shape[0]
 
 

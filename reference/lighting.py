@@ -32,32 +32,48 @@ def spec_power(xp, x, h):
     return xp.where(pos, xs ** h, xp.where(h == 0, 1.0, 0.0))
 
 
-def one_light(xp, P, N, V, crgb, kind, vec, color, kd, ks, h):
-    """Diffuse + specular RGB (3, ...) of one light at points P with unit normals N, unit view
-    vectors V and colours crgb, all (3, ...). `vec` (3,): L for directional, position for point."""
+def light_terms(xp, P, N, V, crgb, kind, vec, color, kd, ks, h):
+    """One light at points P with unit normals N and unit view vectors V, colours crgb, all
+    (3, ...); `vec` (3,) is L for a directional light, the position for a point light.
+
+    Returns (diffuse RGB, specular RGB as if N·L > 0, N·L): the caller applies the rule
+    "no highlight from a light behind the surface", the one discontinuity of the model.
+    """
     vec = xp.reshape(vec, (3,) + (1,) * (P.ndim - 1))
     color = xp.reshape(color, (3,) + (1,) * (P.ndim - 1))
     L = xp.where(kind == LIGHT_DIRECTIONAL, vec, normalize(xp, vec - P))
     nl = dot(N, L)
     R = 2.0 * nl[None] * N - L
     rv = xp.maximum(dot(R, V), 0.0)
-    s = xp.where(nl > 0, spec_power(xp, rv, h), 0.0)
     on = xp.where(kind > 0, 1.0, 0.0)
-    return on * (crgb * color * (kd * xp.maximum(nl, 0.0))[None] + color * (ks * s)[None])
+    diffuse = on * crgb * color * (kd * xp.maximum(nl, 0.0))[None]
+    specular = on * color * (ks * spec_power(xp, rv, h))[None]
+    return diffuse, specular, nl
 
 
-def phong(xp, P, N, C, ka, kd, ks, h, kinds, vecs, colors, count):
-    """Clamped RGBA (4, ...) at points P (3, ...), normals N (3, ...), colours C (4, ...)."""
+def shade(xp, P, N, C, ka, kd, ks, h, lights, eps=0.0):
+    """Clamped RGBA (4, ...) at points P (3, ...), normals N (3, ...), colours C (4, ...),
+    for lights = [(kind, vec, color), ...].
+
+    Returns three variants: the highlight rule decided at N·L > 0 (the spec), at N·L > −eps
+    (more highlight) and at N·L > eps (less): a backend whose N·L is off by up to eps near the
+    terminator may show any of them.
+    """
     N = normalize(xp, N)
     V = -normalize(xp, P)
-    rgb = C[:3] * ka
-    for i in range(int(count)):
-        rgb = rgb + one_light(xp, P, N, V, C[:3], kinds[i], vecs[i], colors[i], kd, ks, h)
-    return xp.concatenate([xp.clip(rgb, 0.0, 1.0), C[3:4]], axis=0)
+    base = C[:3] * ka
+    rgb = [base, base, base]
+    for kind, vec, color in lights:
+        d, sp, nl = light_terms(xp, P, N, V, C[:3], kind, vec, color, kd, ks, h)
+        for i, thr in enumerate((0.0, -eps, eps)):
+            rgb[i] = rgb[i] + d + xp.where((nl > thr)[None], sp, 0.0)
+    return [xp.concatenate([xp.clip(c, 0.0, 1.0), C[3:4]], axis=0) for c in rgb]
 
 
-def phong_numpy(P, N, C, material, kinds, vecs, colors, count):
-    """Row-per-vertex convenience for the vertex stage: P, N (n,3), C (n,4) → RGBA (n,4)."""
+def vertex_colours(P, N, C, material, kinds, vecs, colors, count, eps):
+    """The vertex stage's three lit colour variants (n, 4) for Gouraud and flat shading."""
+    lights = [(kinds[i], vecs[i], colors[i]) for i in range(int(count))]
     with np.errstate(all="ignore"):
-        return phong(np, P.T, N.T, C.T, material.ka, material.kd, material.ks, material.shininess,
-                     kinds, vecs, colors, count).T
+        out = shade(np, P.T, N.T, C.T, material.ka, material.kd, material.ks, material.shininess,
+                    lights, eps)
+    return [c.T for c in out]

@@ -69,19 +69,24 @@ def _depth_pass(func, d, m, beta):
 
 
 def _shade_phong(att, t):
-    """Per-sample Phong: interpolated N renormalised, P and C interpolated (spec §Lighting).
-    att is (10, S): RGBA, normal, position."""
+    """Per-sample Phong (spec §Lighting): interpolated N renormalised, P and C interpolated.
+    att is (N_ATTR, wh, ww). Returns the three terminator variants (3, 4, wh, ww) of
+    lighting.shade, with this triangle's N·L margin."""
     C, N, P = att[:4], att[4:7], att[7:10]
     N = lighting.normalize(jnp, N)
     V = -lighting.normalize(jnp, P)
     ka, kd, ks, h = t["mat"][0], t["mat"][1], t["mat"][2], t["mat"][3]
+    thresholds = jnp.stack([0.0, -t["nl_eps"], t["nl_eps"]])
 
     def body(i, acc):
-        return acc + lighting.one_light(jnp, P, N, V, C[:3], t["lkind"][i], t["lvec"][i],
-                                        t["lcol"][i], kd, ks, h)
+        d, sp, nl = lighting.light_terms(jnp, P, N, V, C[:3], t["lkind"][i], t["lvec"][i],
+                                         t["lcol"][i], kd, ks, h)
+        lit = (nl[None] > thresholds[:, None, None])[:, None]
+        return acc + d[None] + jnp.where(lit, sp[None], 0.0)
 
-    rgb = lax.fori_loop(0, t["nl"], body, C[:3] * ka)
-    return jnp.concatenate([jnp.clip(rgb, 0.0, 1.0), C[3:4]], axis=0)
+    rgb = lax.fori_loop(0, t["nl"], body, jnp.broadcast_to(C[:3] * ka, (3,) + C[:3].shape))
+    alpha = jnp.broadcast_to(C[3:4], (3,) + C[3:4].shape)
+    return jnp.concatenate([jnp.clip(rgb, 0.0, 1.0), alpha], axis=1)
 
 
 def _edge_setup(t):
@@ -139,11 +144,13 @@ def _fold_window(env, t, setup, xs, ys, state):
         inv = 1.0 / jnp.where(su > 0, su, 1.0)
         bary = [u * inv for u in u0]                                   # perspective-correct
         att = sum(t["attrs"][i][:, None, None] * bary[i][None] for i in range(3))   # (10, wh, ww)
+        variants = lambda a: jnp.stack([a[0:4], a[10:14], a[14:18]])   # (3, 4, …)
         col = lax.switch(t["shade"], [
-            lambda: att[:4],
-            lambda: jnp.broadcast_to(t["attrs"][2, :4, None, None], att[:4].shape),
+            lambda: variants(att),
+            lambda: jnp.broadcast_to(variants(t["attrs"][2])[:, :, None, None], (3, 4) + att.shape[1:]),
             lambda: _shade_phong(att, t),
         ])
+        col = jnp.moveaxis(col[env["variant"]], 0, 1)                   # (4, K, wh, ww)
         dq_in = _quantize(env, lax.stop_gradient(depth))
         step = lax.cond(env["depth_code"] == 3,
                         lambda: quantize.ulp32(jnp, jnp.maximum(dq_in, dq)),
@@ -153,7 +160,7 @@ def _fold_window(env, t, setup, xs, ys, state):
         ok = _depth_pass(t["func"], dq_in - dq, beta * env["depth_ulps"] * step, beta)
         ok = frag & (~t["test"] | ok)
         wr = ok & t["write"]
-        color = jnp.where(ok[None], col[:, None], color)
+        color = jnp.where(ok[None], col, color)
         return (color, jnp.where(wr, depth, dr), jnp.where(wr, dq_in, dq),
                 jnp.where(wr, t["gid"], gid))
 

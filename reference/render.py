@@ -27,10 +27,12 @@ def compilation_count() -> int:
 
 
 def _tile_side(samples: int) -> int:
-    """min(samples, TILE), rounded up to whole kernel windows (the padding is discarded)."""
-    side = min(samples, TILE)
-    win = min(raster.WINDOW, side)
-    return -(-side // win) * win
+    """The power of two ≥ samples, between the kernel window and TILE: few distinct shapes
+    (so few programs) for any target size; samples beyond the image are discarded."""
+    side = raster.WINDOW
+    while side < min(samples, TILE):
+        side *= 2
+    return side
 
 
 def _tiles(total: int, size: int):
@@ -55,7 +57,7 @@ def render(scene: Scene, precision: Precision | None = None) -> Expectation:
     margin_step = quantize.depth_fixed_step(fmt) if has_depth else 0.0
     env = {
         "k": np.float64(k),
-        "offsets": ambiguity.OFFSETS, "beta": ambiguity.BETA,
+        "offsets": ambiguity.OFFSETS, "beta": ambiguity.BETA, "variant": ambiguity.VARIANT,
         "clear_color": np.asarray(target.clear_color, dtype=np.float64),
         "clear_depth": np.float64(target.clear_depth), "clear_dq": np.float64(clear_dq),
         "depth_code": np.int32(code), "depth_mode": np.int32(target.depth_mode == "w"),

@@ -2,7 +2,8 @@
 
 Each row carries what the per-sample stage needs: the three vertices as rows of a 3×3 matrix V
 for homogeneous (2DH) edge functions, their exact edge coefficients, interpolation weights,
-clip-space z, the ten interpolated attributes (RGBA, view-space normal, view-space position),
+clip-space z, the interpolated attributes (RGBA, view-space normal, view-space position, and the RGBA of
+the two terminator variants of vertex lighting, see lighting.shade),
 the material, the pass's lights and the draw's state.
 
 Two forms of V, with the same coverage and the same interpolation:
@@ -30,12 +31,13 @@ from . import lighting, transform
 from .assembly import triangle_indices
 
 SHADE_INTERP, SHADE_FLAT, SHADE_PHONG = 0, 1, 2
-N_ATTR = 10                     # RGBA, normal (3), position (3)
+N_ATTR = 18                     # RGBA, normal (3), position (3), RGBA more / less highlight
 MAX_2D_COORD = 2.0 ** 40        # beyond this many pixels the 2DH form is better conditioned
 GRID_NOISE = 2.0 ** -32         # float64 noise below this (relative) is snapped to the grid
 
 FIELDS = ("V", "cr", "det", "q", "z", "attrs", "mat", "lkind", "lvec", "lcol", "nl", "shade",
-          "valid", "cull", "test", "func", "write", "delta", "clear_c", "clear_d", "bbox", "gid")
+          "valid", "cull", "test", "func", "write", "delta", "clear_c", "clear_d", "bbox", "gid",
+          "nl_eps")
 
 
 @dataclass
@@ -51,13 +53,15 @@ class SnapModel:
     grid: float
     float_error: float
     exact_ok: bool
+    nl_eps: float
 
     @classmethod
     def from_precision(cls, precision: Precision, width: int, height: int) -> "SnapModel":
         grid = 2.0 ** -precision.subpixel_bits
         float_error = 2.0 ** -precision.vertex_mantissa_bits * 8.0 * max(width, height)
         delta = 0.5 * grid * (1.0 + 1.0 / 16.0) + float_error
-        return cls(delta=delta, grid=grid, float_error=float_error, exact_ok=float_error < 0.45 * grid)
+        return cls(delta=delta, grid=grid, float_error=float_error, exact_ok=float_error < 0.45 * grid,
+                   nl_eps=64.0 * 2.0 ** -precision.vertex_mantissa_bits)
 
 
 def _cross_rows(V):
@@ -127,7 +131,7 @@ def _empty(n: int) -> dict:
             "valid": np.zeros(n, b), "cull": np.zeros(n, i4), "test": np.zeros(n, b),
             "func": np.zeros(n, i4), "write": np.zeros(n, b), "delta": np.zeros(n, f8),
             "clear_c": np.zeros(n, b), "clear_d": np.zeros(n, b), "bbox": np.zeros((n, 4), f8),
-            "gid": np.full(n, -1, i4), "_key": np.full((n, 13), np.nan, f8)}
+            "gid": np.full(n, -1, i4), "nl_eps": np.zeros(n, f8), "_key": np.full((n, 13), np.nan, f8)}
 
 
 def _draw_rows(scene: Scene, pas, draw, lights, snap: SnapModel, has_depth: bool,
@@ -154,20 +158,21 @@ def _draw_rows(scene: Scene, pas, draw, lights, snap: SnapModel, has_depth: bool
         N = np.zeros((nv, 3))
     kinds, vecs, cols, count = lights
     shade = SHADE_INTERP
-    colour = C
+    colours = [C, C, C]
     if draw.shading in ("gouraud", "flat"):
-        colour = lighting.phong_numpy(P, N, C, draw.material, kinds, vecs, cols, count)
+        colours = lighting.vertex_colours(P, N, C, draw.material, kinds, vecs, cols, count, snap.nl_eps)
         if draw.shading == "flat":
             shade = SHADE_FLAT
     elif draw.shading == "phong":
         shade = SHADE_PHONG
-    attrs_v = np.concatenate([colour, N, P], axis=1)
+    attrs_v = np.concatenate([colours[0], N, P, colours[1], colours[2]], axis=1)
 
     n = tri.shape[0]
     rows = _empty(n)
     attrs = attrs_v[tri]
     if shade == SHADE_FLAT:                       # provoking vertex = last of each triangle
-        attrs[:, :, :4] = attrs[:, 2:3, :4]
+        for c in (slice(0, 4), slice(10, 14), slice(14, 18)):
+            attrs[:, :, c] = attrs[:, 2:3, c]
     tclip = clip[tri]
     V, q, exact, bbox = window_rows(tclip, target.width, target.height, snap)
     cr = _cross_rows(V)
@@ -194,6 +199,17 @@ def _draw_rows(scene: Scene, pas, draw, lights, snap: SnapModel, has_depth: bool
     rows["write"][:] = test and bool(draw.state.depth_write)
     rows["func"][:] = DEPTH_FUNCS.index(draw.state.depth_func)
     rows["delta"][:] = np.where(exact, 0.0, snap.delta)
+    if shade == SHADE_PHONG:
+        # N·L at a sample moves with the snap: bound |∇N| by the normals' spread over the
+        # shortest edge (pixels) of the triangle.
+        tn = N[tri]
+        spread = np.max(np.linalg.norm(tn[:, :, None] - tn[:, None, :], axis=-1), axis=(1, 2))
+        Xw = np.stack([V[..., 0] / np.where(V[..., 2] != 0, V[..., 2], 1.0),
+                       V[..., 1] / np.where(V[..., 2] != 0, V[..., 2], 1.0)], axis=-1)
+        edges = np.linalg.norm(Xw - np.roll(Xw, 1, axis=1), axis=-1).min(axis=1)
+        with np.errstate(all="ignore"):
+            grad = np.where(np.isfinite(edges), spread / np.maximum(edges, 1e-3), spread)
+        rows["nl_eps"][:] = np.where(valid, snap.nl_eps + snap.delta * grad, 0.0)
     # Geometry key: the same input vertices through the same matrices. GL's invariance rule
     # makes such a triangle produce the very same depths every time it is drawn, so a depth
     # tie with itself is exact and not a z-fighting ambiguity.
@@ -239,9 +255,11 @@ def pad_rows(table: dict, index: np.ndarray, size: int) -> dict:
     return {k: out[k] for k in FIELDS}
 
 
-def bucket(n: int, minimum: int = 8) -> int:
-    """Next power of two ≥ n (and ≥ minimum): the triangle-count shapes the kernel is built for."""
+def bucket(n: int, minimum: int = 16, factor: int = 4) -> int:
+    """The triangle-count shapes the kernel is built for: 16, 64, 256, … (powers of two, every
+    second one). A padding row costs the scan a few microseconds and each shape a compile of
+    seconds, so a coarse ladder wins."""
     size = minimum
     while size < n:
-        size *= 2
+        size *= factor
     return size

@@ -229,6 +229,30 @@ def test_no_highlight_from_a_light_behind_the_surface(shading):
     np.testing.assert_allclose(e.color[drawn][:, :3], 0.1, atol=1e-7)
 
 
+@pytest.mark.parametrize("shading", ["gouraud", "phong"])
+def test_a_light_exactly_at_the_terminator_may_go_either_way(shading):
+    # N = (0,0,−1), L = (1,0,0): N·L = 0 exactly, so the spec's rule gives no highlight; yet
+    # R = −L points at the viewer for x > 0 (R·V = x/|P|), and a float backend's N·L may come
+    # out a hair positive: those pixels are ambiguous, and a candidate shows the highlight.
+    mat = Material(color=(1, 1, 1, 1), ka=0.1, kd=0.5, ks=0.5, shininess=1.0)
+    pts = [(-4, -4, 0.5), (4, -4, 0.5), (0, 4, 0.5)]
+    d = Draw(mesh=Mesh(positions=pts, normals=[(0, 0, -1)] * 3), material=mat, shading=shading)
+    target = Target(width=W, height=H, color_format="rgba32f")
+    e = render(scene(d, target=target, lights=(Light(direction=(-1, 0, 0)),)))
+    np.testing.assert_allclose(e.color[..., :3], 0.1, atol=1e-7)
+    right = np.zeros((H, W), bool)
+    right[:, W // 2 + 1:] = True
+    if shading == "gouraud":       # the vertex (4, −4) has R·V > 0: its variant tints all pixels
+        assert e.ambiguous.all()
+    else:
+        assert e.ambiguous[right].all()
+        assert np.all(e.color_candidates[:, :, : W // 2, :3] <= 0.1 + 1e-7)     # x < 0: R·V < 0
+        j, i = 5, 12
+        X, Y = ndc_of_pixel(i, j)
+        want = 0.1 + 0.5 * X / math.sqrt(X * X + Y * Y + 0.25)
+        assert np.any(np.abs(e.color_candidates[:, j, i, 0] - want) < 1e-6)
+
+
 def test_flat_gouraud_phong_differ_in_the_known_direction():
     # A triangle whose vertex normals lean outwards by 60°; light head-on, viewer far enough
     # (z = 5) that V stays within ~10° of −z. Near the centre the interpolated normal faces
@@ -515,7 +539,7 @@ def test_tolerance_terms():
 
 def test_compilations_are_counted_and_bounded():
     e = render(scene(quad(-1, -1, 1, 1)))
-    assert e.info["bucket"] == 8 and e.info["tile_shape"] == [H, W]
+    assert e.info["bucket"] == 16 and e.info["tile_shape"] == [H, W]
     assert e.info["compilations"] == compilation_count()
     before = compilation_count()
     # other triangles, other states, same shapes: no new program
