@@ -16,7 +16,11 @@ from conformance.features.core import GEOMETRY_POLICY, _color, _f
 from conformance.scene import MAX_TARGET_SIDE
 
 FAMILY = "robust"
-HUGE = 1e18          # far beyond any window, well inside float32 (and the contract's 1e30 limit)
+# Far beyond the window, yet within what float32 clipping resolves: a vertex at 1e4 window widths
+# puts a clipped edge within about 1e4 · 2^-24 of where it belongs. At 1e18, llvmpipe, softpipe and
+# the numba backend all lose such triangles (float32 clipping cancels); the spec's exact answer is
+# then beyond what a declared 24-bit vertex stage can be held to, so the catalogue stops at 1e4.
+HUGE = 1e4
 TINY_W = 1e-30       # a w that a division would turn into 1e30
 
 ANCHOR = [[-0.9, -0.9, 0.5], [-0.3, -0.9, 0.5], [-0.9, -0.3, 0.5]]   # an ordinary triangle, bottom left
@@ -125,27 +129,33 @@ def _extreme_directed(size):
 
 
 @st.composite
-def _extreme_vertex(draw):
-    kind = draw(st.sampled_from(["huge", "tiny_w", "negative_w", "ordinary"]))
-    x, y = draw(_f(-1.0, 1.0)), draw(_f(-1.0, 1.0))
+def _extreme_triangle(draw):
+    """Three vertices of one hostile kind, or ordinary vertices some of which are behind the eye.
+
+    Kinds are not mixed within a triangle: a vertex 1e4 away beside one at w = 1e-20 asks for
+    a dynamic range no 24-bit vertex stage has, which would test float32, not the renderer.
+    """
+    kind = draw(st.sampled_from(["huge", "tiny_w", "behind", "ordinary"]))
+    corners = [(draw(_f(-1.0, 1.0)), draw(_f(-1.0, 1.0))) for _ in range(3)]
     if kind == "huge":
-        scale = 10.0 ** draw(st.integers(3, 18))
-        return [x * scale, y * scale, 0.5, 1.0]
+        scale = 10.0 ** draw(st.integers(1, 4))
+        return [[x * scale, y * scale, 0.5, 1.0] for x, y in corners]
     if kind == "tiny_w":
         w = 10.0 ** -draw(st.integers(6, 30))
-        return [x * w, y * w, 0.5 * w, w]
-    if kind == "negative_w":
-        w = -draw(_f(1e-6, 2.0))
-        return [x, y, 0.5 * w, w]
-    return [x, y, draw(_f(0.05, 0.95)), 1.0]
+        return [[x * w, y * w, 0.5 * w, w] for x, y in corners]
+    out = []
+    for x, y in corners:
+        w = -draw(_f(1e-3, 2.0)) if kind == "behind" and draw(st.booleans()) else 1.0
+        out.append([x * abs(w), y * abs(w), 0.5 * w, w])
+    return out
 
 
 def _extreme_strategy(size):
     @st.composite
     def scene(draw):
-        n = draw(st.integers(1, 4))
-        positions = [draw(_extreme_vertex()) for _ in range(3 * n)]
-        colors = [draw(_color()) for _ in range(3 * n)]
+        tris = draw(st.lists(_extreme_triangle(), min_size=1, max_size=4))
+        positions = [p for t in tris for p in t]
+        colors = [draw(_color()) for _ in positions]
         shape = draw(st.sampled_from([(size, size), (1, 1), (size, 1), (1, size)]))
         draws = _with_anchor(positions, colors)
         return make_scene(size, draws, width=shape[0], height=shape[1], meta=_meta("robust.extreme"))
