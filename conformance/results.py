@@ -159,12 +159,13 @@ def summarize_row(records: list) -> dict:
         w, m = _metric_stats(records, name)
         if w is not None:
             worst_metrics[name], median_metrics[name] = w, m
-    # The minimal failing scene: hypothesis's shrunk one, else the first failing directed case.
-    minimal = ([r for r in records if r.get("phase") == "minimal"]
-               or [r for r in records if r.get("phase") == "directed" and r["status"] in UNEXPECTED][:1])
+    # The minimal failing scene: the smallest of hypothesis's shrunk one and the failing directed
+    # cases (a hand-made case is sometimes smaller than what shrinking reaches).
+    failing = [r for r in records if r.get("phase") in ("minimal", "directed") and r["status"] in UNEXPECTED]
+    minimal = sorted(failing, key=lambda r: (r.get("triangles", 1 << 30), r.get("phase") != "minimal"))[:1]
     judged = [r for r in records if r["status"] in RANKED or r["status"] in HARNESS]
     worst_record = max(judged, key=lambda r: (rank(r["status"]), r.get("score", 0.0)), default=None)
-    chosen = minimal[-1] if minimal else worst_record
+    chosen = minimal[0] if minimal else worst_record
     return {
         "feature": first["feature"],
         "backend": first["backend"],
@@ -175,8 +176,8 @@ def summarize_row(records: list) -> dict:
         "worst": worst_metrics,
         "median": median_metrics,
         "reason": (chosen or first).get("reason", ""),
-        "minimal_scene": minimal[-1]["artefacts"].get("scene") if minimal else None,
-        "replay": minimal[-1].get("replay") if minimal else None,
+        "minimal_scene": minimal[0]["artefacts"].get("scene") if minimal else None,
+        "replay": minimal[0].get("replay") if minimal else None,
         "worst_example": {"scene_hash": worst_record["scene_hash"], "status": worst_record["status"],
                           "artefacts": worst_record.get("artefacts", {})} if worst_record else None,
     }

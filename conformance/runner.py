@@ -135,6 +135,7 @@ class Recorder:
             "feature": feature.id, "backend": column.backend, "driver": column.driver_name,
             "scene_hash": scene.content_hash(), "seed": self.cfg.seed, "phase": phase, "name": name,
             "status": example.status, "reason": example.reason, "score": example.score,
+            "triangles": scene.triangle_count(),
             "metrics": {k: v for k, v in example.metrics.items() if k != "traceback"},
             "artefacts": paths, "replay": replay, "timings": example.timings, "time": _now(),
             "cell": self.cell,

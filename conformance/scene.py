@@ -283,6 +283,12 @@ class Mesh:
         """Length of the assembled vertex sequence (indices if present, else positions)."""
         return int(self.indices.shape[0] if self.indices is not None else self.positions.shape[0])
 
+    @property
+    def triangle_count(self) -> int:
+        """Triangles primitive assembly makes of this mesh (degenerate ones included)."""
+        n = self.vertex_count
+        return n // 3 if self.topology == "triangles" else max(0, n - 2)
+
     def sequence(self) -> np.ndarray:
         """The vertex sequence fed to primitive assembly: indices, or 0..N-1."""
         return self.indices if self.indices is not None else np.arange(self.positions.shape[0])
@@ -411,6 +417,9 @@ class Scene:
                 raise SceneError(f"{path}[{k}]", f"{name!r} is not a child of {node_path[k - 1]!r}")
 
     # ------------------------------------------------------------ lookups
+
+    def triangle_count(self) -> int:
+        return sum(d.mesh.triangle_count for p in self.passes for d in p.draws)
 
     def node(self, name: str) -> Node:
         return next(n for n in self.nodes if n.name == name)

@@ -8,14 +8,17 @@ triangle that lies inside the clip volume with every vertex on the grid cannot b
 snapping, so its δ is 0 and its edges (the top-left rule included) must be met exactly.
 Candidates 9 and 10 bias every depth comparison and the near/far clip by the declared depth
 error in favour of and against the incoming fragment (z-fighting), except against a depth the
-same geometry stored (GL's invariance rule makes a redraw tie exactly); they also decide the
+same geometry stored (GL's invariance rule makes a redraw tie exactly). They cover a sample
+wherever one of the moved samples of 1–8 is covered, so the two faces meeting at a silhouette
+edge, which tie in depth exactly there, may take the pixel either way. They also decide the
 highlight rule "N·L > 0" with a margin of ±ε (more and less highlight), the one discontinuity
 of the lighting model, where a float backend's N·L may fall on either side.
 
 Tolerance per channel: half the output step + declared shading error + sensitivity, where the
-sensitivity is |∂c/∂x|·δ + |∂c/∂y|·δ + |∂c/∂a|·ε·|a| from forward-mode derivatives of the
-ideal's colour (moving all vertices by δ in x, in y, and rounding the attributes to the vertex
-stage's mantissa).
+sensitivity is |∂c/∂x|·δ + |∂c/∂y|·δ + |∂c/∂a|·ε·|a|, forward-mode derivatives of the colour
+of the fragment each candidate kept (moving its triangle's vertices by δ in x, in y, and
+rounding its attributes to the vertex stage's mantissa ε), the largest over the candidates;
+depth likewise, plus the declared depth error in format steps.
 """
 from __future__ import annotations
 
@@ -30,6 +33,7 @@ OFFSETS = np.array([(0, 0),
                     (0, 0), (0, 0)], dtype=np.float64)
 BETA = np.array([0, 0, 0, 0, 0, 0, 0, 0, 0, 1, -1], dtype=np.float64)
 VARIANT = np.array([0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 2], dtype=np.int32)   # lighting.shade variant
+UNION = BETA != 0                  # coverage of these: any of the moved samples of 0–8
 N_CANDIDATES = OFFSETS.shape[0]
 
 

@@ -7,8 +7,12 @@ of the same scan: candidate k evaluates coverage, clipping and depth at its samp
 moved by `offset_k · delta_t` (delta_t = 0 for triangles the backend cannot move) and biases
 the depth comparison by `beta_k` format steps; shading is computed once, at the unmoved
 sample, because the colour change over such a shift is what the sensitivity term of the
-tolerance already allows. Forward-mode derivatives of the whole fold (`jax.jvp`, vmapped over
-a few tangent directions) give that sensitivity.
+tolerance already allows. That sensitivity comes from forward-mode derivatives (`jax.jvp`,
+vmapped over a few tangent directions) of each fragment's colour and depth with respect to its
+triangle's vertices and attributes, kept per sample beside the colour it belongs to.
+
+Each triangle visits only the WINDOW×WINDOW blocks of samples its bounding box touches, so a
+small triangle costs a few blocks, not the tile.
 """
 from __future__ import annotations
 
@@ -102,30 +106,9 @@ def _edge_setup(t):
     return abc, lz, lw
 
 
-def _fold_window(env, t, setup, xs, ys, state):
-    """Fold one triangle into one window of samples (xs (ww,), ys (wh,)) of every candidate.
-
-    state = (colour (4,K,wh,ww), unquantised depth (K,wh,ww), depth as stored (K,wh,ww),
-             the geometry id that stored it (K,wh,ww)); the first two carry derivatives.
-    """
-    abc, lz, lw = setup
-    off = env["offsets"] * t["delta"]                  # (K, 2) sample moves of the candidates
-    ox, oy = off[:, 0, None, None], off[:, 1, None, None]
-    X, Y = xs[None, :], ys[:, None]
-    # Written edge by edge with scalar coefficients: XLA fuses this far better than (3, K, …).
-    inside = t["valid"]
-    e0 = []
-    for i in range(3):
-        a, b, c = abc[i, 0], abc[i, 1], abc[i, 2]
-        ei = a * X + b * Y + c                                         # (wh, ww) at the samples
-        e = ei[None] + (a * ox + b * oy)                               # (K, wh, ww) moved samples
-        # top-left rule in window space (y down): a sample on edge i counts if the interior
-        # lies to the edge's right (a > 0: a left edge) or the edge is horizontal with the
-        # interior below (a = 0, b > 0).
-        tie = (a > 0) | ((a == 0) & (b > 0))
-        inside = inside & ((e > 0) | (tie & (e == 0)))
-        e0.append(ei)
-    zn = (lz[0] * X + lz[1] * Y + lz[2])[None] + (lz[0] * ox + lz[1] * oy)          # (K, wh, ww)
+def _window_depth(env, lz, lw, X, Y, ox, oy):
+    """Depth (K, wh, ww) at every candidate's samples: z_ndc, or the w-buffer value."""
+    zn = (lz[0] * X + lz[1] * Y + lz[2])[None] + (lz[0] * ox + lz[1] * oy)
 
     def w_depth():
         inv_w = (lw[0] * X + lw[1] * Y + lw[2])[None] + (lw[0] * ox + lw[1] * oy)
@@ -133,38 +116,104 @@ def _fold_window(env, t, setup, xs, ys, state):
         wn, wf = env["w_range"][0], env["w_range"][1]
         return jnp.clip((1.0 / inv_w - wn) / (wf - wn), 0.0, 1.0)
 
-    depth = lax.cond(env["depth_mode"] == 1, w_depth, lambda: zn)
+    return zn, lax.cond(env["depth_mode"] == 1, w_depth, lambda: zn)
+
+
+def _window_shading(env, t, X, Y, ox, oy, V, attrs, z):
+    """The differentiable part of a window: colour variants (3, 4, wh, ww) at the unmoved
+    samples and depth (K, wh, ww) at the candidates' samples, as functions of the vertex rows
+    V, the attributes and clip z (the inputs of the sensitivity's tangent directions)."""
+    t = dict(t, V=V, attrs=attrs, z=z)
+    abc, lz, lw = _edge_setup(t)
+    # perspective-correct weights u_i/Σu at the unmoved sample; outside the exact triangle (a
+    # moved candidate covers it) they extrapolate, as a backend's plane equations do for its
+    # snapped triangle, so a sliver's steep colours show up in the sensitivity.
+    u0 = [t["q"][i] * (abc[i, 0] * X + abc[i, 1] * Y + abc[i, 2]) for i in range(3)]
+    su = u0[0] + u0[1] + u0[2]
+    inv = jnp.where(su > 0, 1.0 / jnp.where(su > 0, su, 1.0), 0.0)
+    bary = [u * inv for u in u0]
+    att = sum(attrs[i][:, None, None] * bary[i][None] for i in range(3))   # (N_ATTR, wh, ww)
+    variants = lambda a: jnp.stack([a[0:4], a[10:14], a[14:18]])       # (3, 4, …)
+    col = lax.switch(t["shade"], [
+        lambda: variants(att),
+        lambda: jnp.broadcast_to(variants(attrs[2])[:, :, None, None], (3, 4) + att.shape[1:]),
+        lambda: _shade_phong(att, t),
+    ])
+    return col, _window_depth(env, lz, lw, X, Y, ox, oy)[1]
+
+
+def _fold_window(env, t, setup, xs, ys, state):
+    """Fold one triangle into one window of samples (xs (ww,), ys (wh,)) of every candidate.
+
+    state = (colour (4,K,wh,ww), depth as stored (K,wh,ww), the geometry id that stored it
+             (K,wh,ww), colour sensitivity (4,K,wh,ww), depth sensitivity (K,wh,ww)).
+    """
+    abc, lz, lw = setup
+    off = env["offsets"] * t["delta"]                  # (K, 2) sample moves of the candidates
+    ox, oy = off[:, 0, None, None], off[:, 1, None, None]
+    X, Y = xs[None, :], ys[:, None]
+    # Written edge by edge with scalar coefficients: XLA fuses this far better than (3, K, …).
+    inside = t["valid"]
+    for i in range(3):
+        a, b, c = abc[i, 0], abc[i, 1], abc[i, 2]
+        e = (a * X + b * Y + c)[None] + (a * ox + b * oy)               # (K, wh, ww) moved samples
+        # top-left rule in window space (y down): a sample on edge i counts if the interior
+        # lies to the edge's right (a > 0: a left edge) or the edge is horizontal with the
+        # interior below (a = 0, b > 0).
+        tie = (a > 0) | ((a == 0) & (b > 0))
+        inside = inside & ((e > 0) | (tie & (e == 0)))
+    # the z-fighting candidates draw wherever some moved sample is covered (the union): an
+    # edge shared by a front and a back face at a silhouette ties in depth exactly there
+    union = jnp.any(jnp.where(env["union"][:, None, None], False, inside), axis=0)
+    inside = jnp.where(env["union"][:, None, None], union[None], inside)
+    zn, _ = _window_depth(env, lz, lw, X, Y, ox, oy)
     mclip = env["beta"][:, None, None] * env["clip_margin"] + CLIP_SLACK
     frag = inside & (zn >= -mclip) & (zn <= 1.0 + mclip)              # 0 ≤ z ≤ w (w > 0 by coverage)
 
     def draw(state):
-        color, dr, dq, gid = state
-        u0 = [t["q"][i] * jnp.maximum(e0[i], 0.0) for i in range(3)]  # at the unmoved sample
-        su = u0[0] + u0[1] + u0[2]
-        inv = 1.0 / jnp.where(su > 0, su, 1.0)
-        bary = [u * inv for u in u0]                                   # perspective-correct
-        att = sum(t["attrs"][i][:, None, None] * bary[i][None] for i in range(3))   # (10, wh, ww)
-        variants = lambda a: jnp.stack([a[0:4], a[10:14], a[14:18]])   # (3, 4, …)
-        col = lax.switch(t["shade"], [
-            lambda: variants(att),
-            lambda: jnp.broadcast_to(variants(t["attrs"][2])[:, :, None, None], (3, 4) + att.shape[1:]),
-            lambda: _shade_phong(att, t),
-        ])
+        color, dq, gid, sens_c, sens_d = state
+        # values and forward-mode derivatives along the tangent directions at once
+        shading = partial(_window_shading, env, t, X, Y, ox, oy)
+        primals = (t["V"], t["attrs"], t["z"])
+        (col, depth), (tcol, tdepth) = jax.vmap(
+            lambda dV, dA, dZ: jax.jvp(shading, primals, (dV, dA, dZ)), out_axes=(None, 0)
+        )(*_tangents(env, t))
         col = jnp.moveaxis(col[env["variant"]], 0, 1)                   # (4, K, wh, ww)
-        dq_in = _quantize(env, lax.stop_gradient(depth))
+        scol = jnp.moveaxis(jnp.sum(jnp.abs(tcol), axis=0)[env["variant"]], 0, 1)
+        sdepth = jnp.sum(jnp.abs(tdepth), axis=0)
+        dq_in = _quantize(env, depth)
         step = lax.cond(env["depth_code"] == 3,
                         lambda: quantize.ulp32(jnp, jnp.maximum(dq_in, dq)),
                         lambda: jnp.full_like(dq, env["depth_step"]))
-        # z-fighting bias, except against a depth this very geometry stored (GL invariance)
+        # z-fighting bias, except against a depth this very geometry stored (GL invariance):
+        # the declared depth error, plus how far snapping and rounding may move either depth
         beta = jnp.where(gid == t["gid"], 0.0, env["beta"][:, None, None])
-        ok = _depth_pass(t["func"], dq_in - dq, beta * env["depth_ulps"] * step, beta)
+        margin = env["depth_ulps"] * step + sdepth + sens_d
+        ok = _depth_pass(t["func"], dq_in - dq, beta * margin, beta)
         ok = frag & (~t["test"] | ok)
         wr = ok & t["write"]
-        color = jnp.where(ok[None], col, color)
-        return (color, jnp.where(wr, depth, dr), jnp.where(wr, dq_in, dq),
-                jnp.where(wr, t["gid"], gid))
+        return (jnp.where(ok[None], col, color), jnp.where(wr, dq_in, dq),
+                jnp.where(wr, t["gid"], gid), jnp.where(ok[None], scol, sens_c),
+                jnp.where(wr, sdepth, sens_d))
 
     return lax.cond(jnp.any(frag), draw, lambda s: s, state)
+
+
+def _tangents(env, t):
+    """The sensitivity's tangent directions for one triangle, stacked: every vertex moved δ
+    right, δ down (x_h += δ·w, y_h += δ·w), and the attributes and clip z rounded by ε."""
+    V, attrs, z = t["V"], t["attrs"], t["z"]
+    delta, eps = env["sens_delta"], env["eps"]
+    wcol = V[:, 2:3]
+    zero = jnp.zeros_like(wcol)
+    shift_x = jnp.concatenate([delta * wcol, zero, zero], axis=-1)
+    shift_y = jnp.concatenate([zero, delta * wcol, zero], axis=-1)
+    sign_a = jnp.where((jnp.arange(attrs.shape[-1]) + jnp.arange(3)[:, None]) % 2 == 0, 1.0, -1.0)
+    sign_z = jnp.where(jnp.arange(3) % 2 == 0, 1.0, -1.0)
+    tV = jnp.stack([shift_x, shift_y, jnp.zeros_like(V)])
+    tA = jnp.stack([jnp.zeros_like(attrs), jnp.zeros_like(attrs), eps * attrs * sign_a])
+    tZ = jnp.stack([jnp.zeros_like(z), jnp.zeros_like(z), eps * z * sign_z])
+    return tV, tA, tZ
 
 
 def _step(env, xs, ys, win, carry, t):
@@ -174,11 +223,11 @@ def _step(env, xs, ys, win, carry, t):
     th, tw = ys.shape[0], xs.shape[0]
 
     def clear(state):
-        color, dr, dq, gid = state
+        color, dq, gid, sens_c, sens_d = state
         cc, cd = t["clear_c"], t["clear_d"]
         c = env["clear_color"]
-        return (jnp.where(cc, c[:, None, None, None], color), jnp.where(cd, env["clear_depth"], dr),
-                jnp.where(cd, env["clear_dq"], dq), jnp.where(cd, -1, gid))
+        return (jnp.where(cc, c[:, None, None, None], color), jnp.where(cd, env["clear_dq"], dq),
+                jnp.where(cd, -1, gid), jnp.where(cc, 0.0, sens_c), jnp.where(cd, 0.0, sens_d))
 
     carry = lax.cond(t["clear_c"] | t["clear_d"], clear, lambda s: s, carry)
     setup = _edge_setup(t)
@@ -200,18 +249,12 @@ def _step(env, xs, ys, win, carry, t):
         oy = ((wy0 + i // jnp.maximum(nx, 1)) * wh).astype(jnp.int32)
         ox = ((wx0 + i % jnp.maximum(nx, 1)) * ww).astype(jnp.int32)
         z0 = jnp.int32(0)
-        color, dr, dq, gid = state
-        K = dq.shape[0]
-        part = (lax.dynamic_slice(color, (z0, z0, oy, ox), (4, K, wh, ww)),
-                lax.dynamic_slice(dr, (z0, oy, ox), (K, wh, ww)),
-                lax.dynamic_slice(dq, (z0, oy, ox), (K, wh, ww)),
-                lax.dynamic_slice(gid, (z0, oy, ox), (K, wh, ww)))
+        part = tuple(lax.dynamic_slice(a, (z0,) * (a.ndim - 2) + (oy, ox), a.shape[:-2] + (wh, ww))
+                     for a in state)
         part = _fold_window(env, t, setup, lax.dynamic_slice(xs, (ox,), (ww,)),
                             lax.dynamic_slice(ys, (oy,), (wh,)), part)
-        return (lax.dynamic_update_slice(color, part[0], (z0, z0, oy, ox)),
-                lax.dynamic_update_slice(dr, part[1], (z0, oy, ox)),
-                lax.dynamic_update_slice(dq, part[2], (z0, oy, ox)),
-                lax.dynamic_update_slice(gid, part[3], (z0, oy, ox)))
+        return tuple(lax.dynamic_update_slice(a, p, (z0,) * (a.ndim - 2) + (oy, ox))
+                     for a, p in zip(state, part))
 
     return lax.fori_loop(0, n, visit, carry), None
 
@@ -239,12 +282,13 @@ WINDOW = 8
 
 @partial(jax.jit, static_argnames=("th", "tw"))
 def tile_program(tri, env, th, tw):
-    """Render one th×tw tile of samples for every candidate, plus the ideal's sensitivities.
+    """Render one th×tw tile of samples for every candidate.
 
-    th and tw must be multiples of min(WINDOW, th) and min(WINDOW, tw). Returns color
+    th and tw must be multiples of min(WINDOW, th) and min(WINDOW, tw). Returns colour
     (4,K,th,tw), depth as stored (K,th,tw), and the sensitivities (4,th,tw) and (th,tw): the
-    sum over the tangent directions of |derivative| of the unquantised colour and depth, the
-    largest over the candidates.
+    sum over the tangent directions of |derivative| of the unquantised colour and depth of
+    the fragment each candidate kept, the largest over the candidates (a backend may match any
+    candidate, and each moves with the snap as the ideal does).
     """
     _TRACES[0] += 1
     xs, ys = _samples(env, th, tw)
@@ -252,33 +296,7 @@ def tile_program(tri, env, th, tw):
     K = env["offsets"].shape[0]
     clear = env["clear_color"]
     init = (jnp.broadcast_to(clear[:, None, None, None], (4, K, th, tw)),
-            jnp.full((K, th, tw), env["clear_depth"]), jnp.full((K, th, tw), env["clear_dq"]),
-            jnp.full((K, th, tw), -1, dtype=jnp.int32))
-
-    def run(V, attrs, z):
-        rows = dict(tri, V=V, attrs=attrs, z=z)
-        final, _ = lax.scan(partial(_step, env, xs, ys, win), init, rows)
-        return final
-
-    V, attrs, z = tri["V"], tri["attrs"], tri["z"]
-    delta, eps = env["sens_delta"], env["eps"]
-    zero_v, zero_a, zero_z = jnp.zeros_like(V), jnp.zeros_like(attrs), jnp.zeros_like(z)
-    wcol = V[..., 2:3]
-    shift_x = jnp.concatenate([delta * wcol, jnp.zeros_like(wcol), jnp.zeros_like(wcol)], axis=-1)
-    shift_y = jnp.concatenate([jnp.zeros_like(wcol), delta * wcol, jnp.zeros_like(wcol)], axis=-1)
-    sign_a = jnp.where((jnp.arange(attrs.shape[-1]) + jnp.arange(3)[:, None]) % 2 == 0, 1.0, -1.0)
-    sign_z = jnp.where(jnp.arange(3) % 2 == 0, 1.0, -1.0)
-    tV = jnp.stack([shift_x, shift_y, zero_v])          # every vertex δ right, δ down
-    tA = jnp.stack([zero_a, zero_a, eps * attrs * sign_a])   # attributes rounded to the mantissa
-    tZ = jnp.stack([zero_z, zero_z, eps * z * sign_z])
-
-    def jvp(dV, dA, dZ):
-        return jax.jvp(run, (V, attrs, z), (dV, dA, dZ))
-
-    primal, tangent = jax.vmap(jvp, out_axes=(None, 0))(tV, tA, tZ)
-    color, _, dq, _ = primal
-    # |∂c/∂x|δ + |∂c/∂y|δ + |∂c/∂a|ε|a| per candidate, then the largest over the candidates:
-    # a backend may match any candidate, and each moves with the snap as the ideal does.
-    sens_c = jnp.max(jnp.sum(jnp.abs(tangent[0]), axis=0), axis=1)    # (4, th, tw)
-    sens_d = jnp.max(jnp.sum(jnp.abs(tangent[1]), axis=0), axis=0)    # (th, tw)
-    return color, dq, sens_c, sens_d
+            jnp.full((K, th, tw), env["clear_dq"]), jnp.full((K, th, tw), -1, dtype=jnp.int32),
+            jnp.zeros((4, K, th, tw)), jnp.zeros((K, th, tw)))
+    (color, dq, _, sens_c, sens_d), _ = lax.scan(partial(_step, env, xs, ys, win), init, tri)
+    return color, dq, jnp.max(sens_c, axis=1), jnp.max(sens_d, axis=0)

@@ -1,9 +1,9 @@
 """Orchestration: Scene + declared Precision → Expectation.
 
 numpy vertex stage and triangle setup (`triangle_setup`), then the jitted per-sample
-kernel (`raster`) over tiles of at most TILE×TILE samples (one static shape per target size,
-so memory stays bounded and a triangle that misses a tile costs that tile nothing), then the
-box resolve, output quantisation, tolerance and ambiguity (`ambiguity`).
+kernel (`raster`) over tiles of at most TILE×TILE samples (power-of-two shapes, so a run
+builds few programs, memory stays bounded and a triangle that misses a tile costs that tile
+nothing), then the box resolve, output quantisation, tolerance and ambiguity (`ambiguity`).
 """
 from __future__ import annotations
 
@@ -58,6 +58,7 @@ def render(scene: Scene, precision: Precision | None = None) -> Expectation:
     env = {
         "k": np.float64(k),
         "offsets": ambiguity.OFFSETS, "beta": ambiguity.BETA, "variant": ambiguity.VARIANT,
+        "union": ambiguity.UNION,
         "clear_color": np.asarray(target.clear_color, dtype=np.float64),
         "clear_depth": np.float64(target.clear_depth), "clear_dq": np.float64(clear_dq),
         "depth_code": np.int32(code), "depth_mode": np.int32(target.depth_mode == "w"),

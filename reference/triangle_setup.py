@@ -2,9 +2,10 @@
 
 Each row carries what the per-sample stage needs: the three vertices as rows of a 3×3 matrix V
 for homogeneous (2DH) edge functions, their exact edge coefficients, interpolation weights,
-clip-space z, the interpolated attributes (RGBA, view-space normal, view-space position, and the RGBA of
-the two terminator variants of vertex lighting, see lighting.shade),
-the material, the pass's lights and the draw's state.
+clip-space z, the interpolated attributes (RGBA, view-space normal, view-space position, and
+the RGBA of the two terminator variants of vertex lighting, see lighting.shade), the
+material, the pass's lights, the draw's state and a geometry id (same vertices through the
+same matrices: GL's invariance rule).
 
 Two forms of V, with the same coverage and the same interpolation:
 * 2D: all w > 0 and the window coordinates are moderate: rows (X, Y, 1), weights q = 1/w.
@@ -48,6 +49,8 @@ class SnapModel:
         a sixteenth more, plus the float error of the vertex stage relative to the window.
     grid: the subpixel step; exact_ok: whether the float error is small enough that a vertex
         exactly on the grid is certainly snapped onto itself.
+    nl_eps: how far a backend's N·L may be off at a vertex (float error of the normal matrix,
+        the normalisations and the dot product), for the terminator variants of the lighting.
     """
     delta: float
     grid: float

@@ -355,13 +355,12 @@ def test_lighting_values_by_hand(nb):
         d = Draw(mesh=Mesh(positions=FULL_QUAD, normals=nrm), material=mat, shading=shading)
         f = nb.render(scene([d], lights=[light], color_format="rgba32f", width=4, height=4))
         np.testing.assert_allclose(f.color[2, 1], [0.8, 0.4, 0.2, 1.0], atol=1e-6)
-    # light from behind the surface: no diffuse; the lecture's model has no N·L gate, so the
-    # specular term max(0, R·V)^0 = 1 still adds ks: rgb = ka + ks (spec: Lighting)
+    # light from behind the surface: ambient only, no highlight even with ks (spec: Lighting)
     back = Light(direction=(0, 0, 1))
     d = Draw(mesh=Mesh(positions=FULL_QUAD, normals=nrm), shading="phong",
-             material=Material(ka=0.25, kd=0.5, ks=0.5, shininess=0.0))
+             material=Material(ka=0.25, kd=0.5, ks=1.0, shininess=0.0))
     f = nb.render(scene([d], lights=[back], color_format="rgba32f", width=4, height=4))
-    np.testing.assert_allclose(f.color[..., :3], 0.75, atol=1e-6)
+    np.testing.assert_allclose(f.color[..., :3], 0.25, atol=1e-6)
     # specular with h = 0: max(0, R·V)^0 = 1 wherever N·L > 0 -> ka + kd·1 + ks·1, clamped
     d = Draw(mesh=Mesh(positions=FULL_QUAD, normals=nrm), shading="phong",
              material=Material(ka=0.1, kd=0.2, ks=0.3, shininess=0.0))

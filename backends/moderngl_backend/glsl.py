@@ -75,8 +75,11 @@ _LIGHT_TERM = """    {{
         vec3 L = {L};
         float nl = dot(N, L);
         vec3 R = 2.0 * nl * N - L;
-        float rv = max(0.0, dot(R, V));   // no N.L gate, as in the lecture's shader
-        float s = (u_shininess == 0.0) ? 1.0 : ((rv > 0.0) ? pow(rv, u_shininess) : 0.0);
+        float s = 0.0;
+        if (nl > 0.0) {{   // no highlight from a light behind the surface (spec, as GL)
+            float rv = max(0.0, dot(R, V));
+            s = (u_shininess == 0.0) ? 1.0 : ((rv > 0.0) ? pow(rv, u_shininess) : 0.0);
+        }}
         rgb += C * u_light_color[{i}] * (u_kd * max(0.0, nl)) + u_light_color[{i}] * (u_ks * s);
     }}
 """

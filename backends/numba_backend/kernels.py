@@ -89,13 +89,15 @@ def shade(px, py, pz, nx, ny, nz, cr, cg, cb, ca, mat, lights):
             lx, ly, lz = normalize3(lights[li, 4] - px, lights[li, 5] - py, lights[li, 6] - pz)
         ndl = nx * lx + ny * ly + nz * lz
         diff = ndl if ndl > zero else zero
-        rx = two * ndl * nx - lx
-        ry = two * ndl * ny - ly
-        rz = two * ndl * nz - lz
-        rv = rx * vx + ry * vy + rz * vz
-        if not (rv > zero):
-            rv = zero
-        s = math.pow(rv, h)          # no N.L gate, as in the lecture's shader; powf(0, 0) = 1
+        s = zero
+        if ndl > zero:               # no highlight from a light behind the surface (spec, as GL)
+            rx = two * ndl * nx - lx
+            ry = two * ndl * ny - ly
+            rz = two * ndl * nz - lz
+            rv = rx * vx + ry * vy + rz * vz
+            if not (rv > zero):
+                rv = zero
+            s = math.pow(rv, h)      # powf(0, 0) = 1, as the spec asks
         lr = lights[li, 1]
         lg = lights[li, 2]
         lb = lights[li, 3]

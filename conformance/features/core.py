@@ -1398,4 +1398,4 @@ _feature("shade.gouraud", "Shading", "lighting at vertices, colour interpolated"
          lambda size: _lit_strategy(size, "shade.gouraud", "gouraud", ["patch", "strip", "fan", "sphere"], spec_lo=0.2))
 _feature("shade.phong", "Shading", "normal interpolated and renormalised per pixel",
          LIT_POLICY, _shade_phong_directed,
-         lambda size: _lit_strategy(size, "shade.phong", "phong", ["patch", "triangles", "sphere"], spec_lo=0.2))
+         lambda size: _lit_strategy(size, "shade.phong", "phong", ["triangles", "patch", "sphere"], spec_lo=0.2))
