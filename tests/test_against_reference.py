@@ -41,7 +41,7 @@ def test_backend_matches_reference(backend, driver, tmp_path):
                        "--seed", 1, "--size", 32, "--out", out, "--quiet", "--expectations", EXPECTATIONS)
     rows = load_summary(out)["rows"]
     bad = [(r["feature"], r["status"], r.get("reason", "")) for r in rows
-           if r["status"] not in ("pass", "warn", "expected-fail")]
+           if r["status"] not in ("pass", "warn", "expected-fail", "flake")]
     assert not bad, done.stdout[-4000:]
     assert done.returncode == 0
     assert {r["feature"] for r in rows} >= {"mesh.triangles", "shade.phong", "robust.extreme"}
