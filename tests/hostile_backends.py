@@ -77,3 +77,18 @@ class NeverStarts:
 
     def __init__(self):
         raise BackendUnavailable("no EGL display (install libegl1 libgl1-mesa-dri)")
+
+
+def _buggy_numba():
+    from backends.numba_backend.planted import BottomRightFill
+
+    class BuggyNumba(BottomRightFill):
+        """The numba backend with a fill-rule bug, under numba's own name: a regression of 'numba'."""
+        name = "numba"
+
+        def describe(self):
+            return dict(super().describe(), driver="numba")
+    return BuggyNumba
+
+
+BuggyNumba = _buggy_numba()

@@ -89,3 +89,29 @@ def test_console_script_entry_point():
     done = subprocess.run([sys.executable, "-m", "conformance", "run", "--features", "bogus"],
                           capture_output=True, text=True)
     assert done.returncode == 2 and "bogus" in done.stderr
+
+
+def test_compare_lists_a_regression(tmp_path, capsys):
+    good, bad = tmp_path / "good", tmp_path / "bad"
+    args = ["--features", "mesh.fan,raster.coverage", "--examples", 3, "--seed", 3, "--size", 32, "--quiet"]
+    assert run_cli("run", "--backend", "numba", *args, "--out", good) == 0
+    assert run_cli("run", "--backend", "tests.hostile_backends:BuggyNumba", *args, "--out", bad) == 1
+    capsys.readouterr()
+    assert run_cli("compare", good, bad, "--html", tmp_path / "cmp.html") == 1
+    text = capsys.readouterr().out
+    assert "regression" in text.lower() and "raster.coverage" in text
+    assert (tmp_path / "cmp.html").exists()
+
+
+def test_expectations_turn_a_known_failure_into_exit_0(tmp_path):
+    planted = "backends.numba_backend.planted:BottomRightFill"
+    args = ["run", "--backend", planted, "--features", "raster.coverage", "--examples", 2, "--seed", 1,
+            "--size", 16, "--quiet", "--no-shrink"]
+    baseline = tmp_path / "baseline.toml"
+    assert run_cli(*args, "--out", tmp_path / "a", "--write-expectations", baseline) == 1
+    assert "raster.coverage" in baseline.read_text()
+    assert run_cli(*args, "--out", tmp_path / "b", "--expectations", baseline) == 0
+    assert load_summary(tmp_path / "b")["rows"][0]["status"] == "expected-fail"
+    empty = tmp_path / "empty.toml"
+    empty.write_text("# no known failures\n")
+    assert run_cli(*args, "--out", tmp_path / "c", "--expectations", empty) == 1
