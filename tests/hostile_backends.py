@@ -92,3 +92,27 @@ def _buggy_numba():
 
 
 BuggyNumba = _buggy_numba()
+
+
+class Hog(ClearOnly):
+    """Allocates far more memory than any scene needs, like a driver with a leak."""
+    name = "hog"
+
+    def render(self, scene):
+        np.ones((1 << 30,), dtype=np.float64)     # 8 GiB
+        return super().render(scene)
+
+
+class CrashFirstTime(ClearOnly):
+    """Raises the first time it sees a scene and draws it (cleared) the second time: a flaky driver."""
+    name = "crash-first-time"
+
+    def __init__(self):
+        self.seen = set()
+
+    def render(self, scene):
+        key = scene.content_hash()
+        if key not in self.seen:
+            self.seen.add(key)
+            raise RuntimeError("transient driver failure")
+        return super().render(scene)

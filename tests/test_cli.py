@@ -48,8 +48,9 @@ def test_same_seed_same_scenes(numba_run, tmp_path):
     again = tmp_path / "again"
     assert run_cli("run", "--backend", "numba", "--features", "mesh.*,depth.test", "--examples", 5,
                    "--seed", 3, "--size", 32, "--out", again, "--quiet") == 0
-    hashes = lambda d: [json.loads(l)["scene_hash"] for l in (d / "results.jsonl").read_text().splitlines()]
-    assert hashes(out) == hashes(again)
+    verdicts = lambda d: [(json.loads(l)["scene_hash"], json.loads(l)["status"], json.loads(l)["metrics"].get("bad_pixels"))
+                          for l in (d / "results.jsonl").read_text().splitlines()]
+    assert verdicts(out) == verdicts(again)
 
 
 @pytest.mark.parametrize("argv, message", [

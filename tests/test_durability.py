@@ -48,9 +48,12 @@ def test_sigkill_then_resume_equals_uninterrupted(tmp_path):
     proc.wait()
     assert not (cut / "summary.json").exists()
 
-    # a partial folder still reports, marking what did not run
+    # a partial folder still reports, marking the features that did not start as not run
     conformance("report", cut)
-    assert "not run" in (cut / "index.html").read_text() or len(load_summary(cut)["rows"]) == 4
+    started = {json.loads(l)["feature"] for l in (cut / "results.jsonl").read_text().splitlines()}
+    assert len(load_summary(cut)["rows"]) == len(started) < 5
+    if len(started) < 4:
+        assert "not run" in (cut / "index.html").read_text()
 
     assert conformance("run", "--resume", cut, "--quiet") == 0
     assert comparable_rows(cut) == comparable_rows(whole)
@@ -89,3 +92,23 @@ def test_crashing_and_hanging_backend_still_yields_complete_report(tmp_path):
     rows = load_summary(out)["rows"]
     assert [r["feature"] for r in rows] == ["mesh.triangles", "mesh.strip", "mesh.fan", "transform.affine", "transform.view"]
     assert (out / "index.html").exists()
+
+
+def test_memory_limit_turns_an_allocation_storm_into_a_crash(tmp_path):
+    out = tmp_path / "hog"
+    code = run_cli("run", "--backend", "tests.hostile_backends:Hog", "--features", "mesh.fan", "--examples", "1",
+                   "--size", "8", "--memory-limit", "1500", "--no-shrink", "--quiet", "--out", out)
+    assert code == 1
+    records = [json.loads(l) for l in (out / "results.jsonl").read_text().splitlines()]
+    assert records and all(r["status"] == "crash" for r in records)
+    assert "memory" in records[0]["reason"].lower()
+
+
+def test_retries_mark_a_changing_verdict_as_flake(tmp_path):
+    out = tmp_path / "flaky"
+    run_cli("run", "--backend", "tests.hostile_backends:CrashFirstTime", "--features", "mesh.fan", "--examples", "2",
+            "--size", "8", "--retries", "1", "--no-shrink", "--quiet", "--out", out)
+    records = [json.loads(l) for l in (out / "results.jsonl").read_text().splitlines()]
+    assert {r["status"] for r in records} == {"flake"}
+    assert "crash then fail on retry 1" in records[0]["reason"]
+    assert load_summary(out)["rows"][0]["status"] == "flake"
