@@ -355,8 +355,19 @@ def _run_children() -> dict:
 
 if pytest is not None and __name__ != "__main__":
     def _egl_probe():
-        from backends.moderngl_backend import probe_drivers
-        return {r["driver"]: r for r in probe_drivers(DRIVERS)}
+        """Each driver started in its own worker process, as `conformance backends` does."""
+        from conformance.worker import BackendWorker, WorkerUnavailable
+        found = {}
+        for d in DRIVERS:
+            worker = BackendWorker("moderngl", {"driver": d})
+            try:
+                hello = worker.start()
+                found[d] = {"available": True, **hello.describe, "precision": hello.precision}
+            except WorkerUnavailable as exc:
+                found[d] = {"available": False, "reason": str(exc)}
+            finally:
+                worker.close()
+        return found
 
     PROBE = _egl_probe()
     if not any(r["available"] for r in PROBE.values()):
@@ -385,10 +396,10 @@ if pytest is not None and __name__ != "__main__":
                 assert r["reason"].startswith("moderngl:") and "\n" not in r["reason"]
                 continue
             assert d in r["renderer"].lower()
-            assert r["subpixel_bits"] == SUBPIXEL_BITS[d]
-            assert r["depth_bits"]["d16"] == 16 and r["depth_bits"]["d24"] == 24
+            assert r["precision"]["subpixel_bits"] == SUBPIXEL_BITS[d]
+            assert set(r["precision"]["depth_formats"]) == {"d16", "d24", "d32f"}
             assert r["max_samples"] >= 1
-            assert r["clip_control"] in (True, False)
+            assert r["clip_control"] in ("glClipControl", "remap z' = 2z - w")
 
     def test_describe_and_precision(obs):
         d, p = obs["describe"], obs["precision"]

@@ -1,9 +1,9 @@
 """The moderngl backend: real OpenGL drivers (Mesa llvmpipe/softpipe, a GPU's) headless via EGL.
 
-Modules: backend.py (ModernglBackend, probe_drivers), glsl.py (the GLSL generator for the
+Modules: backend.py (ModernglBackend), glsl.py (the GLSL generator for the
 fixed-function state), rawgl.py (the few GL entry points moderngl lacks, via eglGetProcAddress).
 See docs/backends.md, section "moderngl".
 """
-from .backend import ModernglBackend, probe_drivers
+from .backend import ModernglBackend
 
-__all__ = ["ModernglBackend", "probe_drivers"]
+__all__ = ["ModernglBackend"]

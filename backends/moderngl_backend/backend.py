@@ -11,11 +11,8 @@ close()), as engines cache shader permutations; nothing else outlives a scene.
 """
 from __future__ import annotations
 
-import json
 import os
 import re
-import subprocess
-import sys
 import time
 from collections import OrderedDict
 
@@ -521,63 +518,3 @@ def _set(prog, name, value) -> None:
     if member is None:
         return
     member.write(value if isinstance(value, bytes) else np.asarray(value, dtype=np.float32).tobytes())
-
-
-# ---------------------------------------------------------------- probing drivers
-
-_PROBE_CODE = (
-    "import json, sys\n"
-    "from backends.moderngl_backend.backend import _probe_here\n"
-    "print('PROBE ' + json.dumps(_probe_here(sys.argv[1])))\n"
-)
-
-
-def _probe_here(driver: str) -> dict:
-    """Runs in a fresh process: create the backend for `driver` and report what GL says."""
-    try:
-        backend = ModernglBackend(driver=driver)
-    except BackendUnavailable as exc:
-        return {"driver": driver, "available": False, "reason": str(exc)}
-    try:
-        d = backend.describe()
-        return {"driver": driver, "available": True, "renderer": d["renderer"], "version": d["version"],
-                "vendor": d["vendor"], "mesa": d["mesa"], "subpixel_bits": backend.subpixel_bits,
-                "depth_bits": backend.depth_bits(), "max_anisotropy": backend.max_anisotropy,
-                "max_samples": backend.max_samples, "clip_control": backend.clip_control,
-                "depth_formats": list(backend.precision().depth_formats)}
-    finally:
-        backend.close()
-
-
-def probe_drivers(names=("llvmpipe", "softpipe"), timeout: float = 60.0) -> list:
-    """Probe each driver in its own subprocess (GALLIUM_DRIVER must not leak into this one).
-
-    Returns one dict per name: {'driver', 'available': True, 'renderer', 'version', 'vendor',
-    'mesa', 'subpixel_bits', 'depth_bits', 'max_anisotropy', 'max_samples', 'clip_control',
-    'depth_formats'} or {'driver', 'available': False, 'reason'}. The probes run in parallel.
-    """
-    env = dict(os.environ)
-    for var in ("GALLIUM_DRIVER", "LIBGL_ALWAYS_SOFTWARE"):
-        env.pop(var, None)
-    procs = {}
-    for name in names:
-        procs[name] = subprocess.Popen([sys.executable, "-c", _PROBE_CODE, name], stdout=subprocess.PIPE,
-                                       stderr=subprocess.PIPE, text=True, env=env)
-    results = []
-    for name, proc in procs.items():
-        try:
-            stdout, stderr = proc.communicate(timeout=timeout)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.communicate()
-            results.append({"driver": name, "available": False,
-                            "reason": f"moderngl: probe of {name!r} timed out after {timeout:g} s"})
-            continue
-        line = next((l for l in reversed(stdout.splitlines()) if l.startswith("PROBE ")), None)
-        if line is None:
-            tail = (stderr.strip().splitlines() or ["no output"])[-1]
-            results.append({"driver": name, "available": False,
-                            "reason": f"moderngl: probe of {name!r} exited {proc.returncode}: {tail}"})
-        else:
-            results.append(json.loads(line[len("PROBE "):]))
-    return results
