@@ -102,26 +102,38 @@ def test_loader_accepts_or_names_the_field(text):
 
 @pytest.fixture(scope="module")
 def renderers():
+    """numba in this process, a real GL driver in its worker (when EGL exists), the reference."""
     from backends.numba_backend import NumbaBackend
     import reference
     from conformance.precision import Precision
-    nb = NumbaBackend()
-    return nb, lambda s: reference.render(s, Precision())
+    from conformance.worker import BackendWorker, WorkerUnavailable
+    gl = BackendWorker("moderngl", {"driver": "llvmpipe"})
+    try:
+        gl.start()
+    except WorkerUnavailable:
+        gl = None
+    yield NumbaBackend(), gl, lambda s: reference.render(s, Precision())
+    if gl is not None:
+        gl.close()
 
 
-@settings(max_examples=40, deadline=None, derandomize=True, suppress_health_check=list(HealthCheck))
+@settings(max_examples=150, deadline=None, derandomize=True, suppress_health_check=list(HealthCheck))
 @given(mutated())
 def test_accepted_scenes_never_crash_a_renderer(renderers, text):
+    """About a quarter of the mutants are valid scenes; each must render everywhere."""
     from backends.base import Unsupported
     try:
         scene = Scene.from_json(text)
     except SceneError:
         return
-    nb, ref = renderers
+    nb, gl, ref = renderers
     try:
         frame = nb.render(scene)
         assert frame.color.shape == (scene.target.height, scene.target.width, 4)
     except Unsupported:
         pass
+    if gl is not None:
+        outcome = gl.render(scene)
+        assert outcome.kind in ("ok", "unsupported"), outcome.detail
     expectation = ref(scene)
     assert expectation.color.shape == (scene.target.height, scene.target.width, 4)
