@@ -162,9 +162,16 @@ def _resume(out: Path, exp, args) -> int:
     return _report_run(runner.run(cfg, classes, resume=True), out, args)
 
 
-def _report_run(summary: dict, out: Path, args) -> int:
+def _table_and_exit(summary: dict, out) -> int:
+    """The per-feature table, where the report is, and the exit code for unexpected results."""
     from conformance import runner
     print(runner.format_table(summary))
+    print(f"report: {out}/index.html")
+    return EXIT_UNEXPECTED if summary["unexpected"] else EXIT_OK
+
+
+def _report_run(summary: dict, out: Path, args) -> int:
+    code = _table_and_exit(summary, out)
     if args.write_expectations:
         from conformance.expectations import write_baseline
         count = write_baseline(summary["rows"], args.write_expectations)
@@ -172,20 +179,18 @@ def _report_run(summary: dict, out: Path, args) -> int:
     for column in summary["run"]["columns"]:
         if column["unavailable"]:
             print(f"{column['spec']}/{column['driver']}: unavailable: {column['unavailable']}")
-    print(f"report: {out}/index.html; results: {out}/summary.json, {out}/junit.xml; "
-          f"{summary['run']['duration_s']:.1f} s, {summary['run']['reference']['compilations']} reference compilations")
-    return EXIT_UNEXPECTED if summary["unexpected"] else EXIT_OK
+    print(f"results: {out}/summary.json, {out}/junit.xml; {summary['run']['duration_s']:.1f} s, "
+          f"{summary['run']['reference']['compilations']} reference compilations")
+    return code
 
 
 def cmd_merge(args) -> int:
-    from conformance import merge, runner
+    from conformance import merge
     try:
         summary = merge.merge([Path(d) for d in args.dirs], Path(args.out), _expectations(args.expectations))
     except merge.MergeError as exc:
         raise UsageError(str(exc)) from None
-    print(runner.format_table(summary))
-    print(f"report: {args.out}/index.html")
-    return EXIT_UNEXPECTED if summary["unexpected"] else EXIT_OK
+    return _table_and_exit(summary, args.out)
 
 
 def cmd_replay(args) -> int:
@@ -205,9 +210,9 @@ def cmd_replay(args) -> int:
         feature = features.get(feature_id)
     except features.UnknownFeature as exc:
         raise UsageError(str(exc)) from None
-    from conformance.runner import takes_driver
-    options = {"driver": args.driver} if takes_driver(cls) else {}
-    worker = BackendWorker(spec, options)
+    from conformance.runner import make_columns
+    column = make_columns({spec: cls}, [args.driver])[0]
+    worker = BackendWorker(spec, column.options())
     try:
         worker.start()
     except WorkerUnavailable as exc:
@@ -244,9 +249,7 @@ def cmd_report(args) -> int:
         summary = runner.finish(folder, exp)
     except reports.ResultsError as exc:
         raise UsageError(str(exc)) from None
-    print(runner.format_table(summary))
-    print(f"report: {args.dir}/index.html")
-    return EXIT_UNEXPECTED if summary["unexpected"] else EXIT_OK
+    return _table_and_exit(summary, args.dir)
 
 
 def cmd_compare(args) -> int:

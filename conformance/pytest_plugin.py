@@ -8,7 +8,6 @@ Works with pytest-xdist (each worker process owns its backend workers) and --jun
 """
 from __future__ import annotations
 
-import shlex
 from pathlib import Path
 
 import pytest
@@ -82,8 +81,7 @@ class _Workers:
     def get(self, column):
         key = (column.spec, column.driver)
         if key not in self.workers:
-            options = {"driver": column.driver} if column.takes_driver else {}
-            worker = BackendWorker(column.spec, options)
+            worker = BackendWorker(column.spec, column.options())
             try:
                 worker.start()
             except WorkerUnavailable as exc:
@@ -149,8 +147,7 @@ class ConformanceItem(pytest.Item):
         scene_path = Path(out) / artefacts.write_scene(out, "", example.scene.replace(meta=meta), stem)
         if example.expectation is not None:
             artefacts.write_images(out, "", stem, example.expectation, example.frame, example.verdict)
-        replay = " ".join(["conformance replay", shlex.quote(str(scene_path)), "--backend", shlex.quote(self.column.spec)]
-                          + (["--driver", self.column.driver] if self.column.takes_driver else []))
+        replay = self.column.replay_command(scene_path)
         return (f"{self.feature.id} on {self.column.spec}: {example.status} ({name}): {example.reason}\n"
                 f"minimal scene: {scene_path}\nreplay: {replay}")
 

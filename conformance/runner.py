@@ -65,6 +65,15 @@ class Column:
     def backend(self) -> str:
         return self.worker.hello.name if self.worker and self.worker.hello else self.spec
 
+    def options(self) -> dict:
+        """Constructor options for this column's backend."""
+        return {"driver": self.driver} if self.takes_driver else {}
+
+    def replay_command(self, scene_path) -> str:
+        """The command that replays one scene on this column."""
+        return " ".join(["conformance replay", shlex.quote(str(scene_path)), "--backend", shlex.quote(self.spec)]
+                        + (["--driver", shlex.quote(self.driver)] if self.takes_driver else []))
+
     @property
     def driver_name(self) -> str:
         if self.worker and self.worker.hello:
@@ -128,9 +137,7 @@ class Recorder:
         if wants_images and example.expectation is not None:
             paths.update(artefacts.write_images(self.cfg.out, sub, stem, example.expectation, example.frame,
                                                 example.verdict))
-        replay = " ".join(["conformance replay", shlex.quote(str(Path(self.cfg.out) / scene_path)),
-                           "--backend", shlex.quote(column.spec)]
-                          + (["--driver", shlex.quote(column.driver)] if column.takes_driver else []))
+        replay = column.replay_command(Path(self.cfg.out) / scene_path)
         self.writer.append({
             "feature": feature.id, "backend": column.backend, "driver": column.driver_name,
             "scene_hash": scene.content_hash(), "seed": self.cfg.seed, "phase": phase, "name": name,
@@ -167,8 +174,7 @@ class Progress:
 
 def start_columns(columns: list, cfg: RunConfig):
     for column in columns:
-        options = {"driver": column.driver} if column.takes_driver else {}
-        column.worker = BackendWorker(column.spec, options, timeout_s=cfg.timeout_s,
+        column.worker = BackendWorker(column.spec, column.options(), timeout_s=cfg.timeout_s,
                                       memory_limit_mb=cfg.memory_limit_mb)
         try:
             column.worker.start()

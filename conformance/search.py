@@ -6,6 +6,7 @@ same scene twice and hypothesis's final replay of the minimal example agrees wit
 """
 from __future__ import annotations
 
+import functools
 import importlib
 import pkgutil
 import time
@@ -25,6 +26,7 @@ SHRINK_BUDGET_S = 90.0      # and wall time, so one stubborn feature cannot stal
 PACKAGES = ("conformance", "reference", "backends", "reports")
 
 
+@functools.cache
 def preload_modules():
     """Import every module of this project before generating anything.
 

@@ -14,6 +14,9 @@ import time
 import traceback
 from dataclasses import dataclass, field
 
+from backends import registry
+from backends.base import BackendUnavailable, Unsupported
+
 DEFAULT_TIMEOUT_S = 60.0
 START_TIMEOUT_S = 180.0     # first start compiles numba kernels / loads a GL driver
 
@@ -57,17 +60,16 @@ def _worker_main(conn, spec, options, memory_limit_mb):
     signal.signal(signal.SIGINT, signal.SIG_IGN)   # the parent decides when we stop
     try:
         _memory_limit(memory_limit_mb)
-        from backends import registry
-        from backends.base import BackendUnavailable, Unsupported
         from conformance.scene import Scene
         backend = registry.create(spec, **options)
         conn.send(("hello", Hello(name=getattr(backend, "name", spec), describe=dict(backend.describe()),
                                   capabilities=frozenset(backend.capabilities()),
                                   precision=backend.precision().to_dict())))
     except BaseException as exc:  # noqa: BLE001 - everything must reach the parent as a message
-        unavailable = type(exc).__name__ in ("BackendUnavailable", "UnknownBackend")
-        conn.send(("unavailable" if unavailable else "start-error",
-                   f"{type(exc).__name__}: {exc}" if not unavailable else str(exc)))
+        if isinstance(exc, (BackendUnavailable, registry.UnknownBackend)):
+            conn.send(("unavailable", str(exc)))
+        else:
+            conn.send(("start-error", f"{type(exc).__name__}: {exc}"))
         return
     while True:
         try:

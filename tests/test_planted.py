@@ -4,12 +4,11 @@ and the features it does not touch still pass.
 A conformance suite that passes everything proves nothing; these backends differ from the
 numba backend in exactly one respect each (backends/numba_backend/planted.py).
 """
-import json
-from pathlib import Path
-
 import pytest
 
-from tests.conftest import load_summary, rows_by_feature, run_cli
+from conformance.scene import load_scene
+
+from tests.conftest import load_summary, run_cli
 
 PLANTED = "backends.numba_backend.planted:"
 # planted class -> (the feature that must catch it, features it must not disturb)
@@ -23,16 +22,6 @@ CASES = {
 MAX_MINIMAL_TRIANGLES = 4
 
 
-def triangle_count(scene: dict) -> int:
-    total = 0
-    for p in scene["passes"]:
-        for d in p["draws"]:
-            mesh = d["mesh"]
-            n = len(mesh["indices"]) if mesh["indices"] is not None else len(mesh["positions"])
-            total += n // 3 if mesh["topology"] == "triangles" else max(0, n - 2)
-    return total
-
-
 @pytest.mark.parametrize("planted", sorted(CASES))
 def test_planted_bug_is_caught_by_its_feature_only(planted, tmp_path):
     feature, unrelated = CASES[planted]
@@ -44,6 +33,6 @@ def test_planted_bug_is_caught_by_its_feature_only(planted, tmp_path):
     assert rows[feature]["status"] == "fail", rows[feature]
     for other in unrelated:
         assert rows[other]["status"] in ("pass", "warn"), (other, rows[other])
-    minimal = json.loads((out / rows[feature]["minimal_scene"]).read_text())
-    assert triangle_count(minimal) <= MAX_MINIMAL_TRIANGLES
+    minimal = load_scene(out / rows[feature]["minimal_scene"])
+    assert minimal.triangle_count() <= MAX_MINIMAL_TRIANGLES
     assert rows[feature]["replay"].startswith("conformance replay ")

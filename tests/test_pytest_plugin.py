@@ -3,8 +3,6 @@ import subprocess
 import sys
 import xml.etree.ElementTree as ET
 
-import pytest
-
 PLANTED = "backends.numba_backend.planted:TransposedMatrices"
 
 

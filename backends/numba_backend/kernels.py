@@ -489,7 +489,6 @@ def rasterize(ws, hs, ea, eb, ec, eth, area, bbox, tz, tiw, tvar, tflat, tdraw,
     color holds the stored values (0..255 for rgba8, float for rgba32f); depth the stored
     depth (the integer k for d16/d24, the float32 value for d32f).
     """
-    zero = np.float32(0.0)
     one = np.float32(1.0)
     ntx = (ws + TILE - 1) // TILE
     nty = (hs + TILE - 1) // TILE

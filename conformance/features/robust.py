@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 from conformance.features import Feature, register
 from conformance.features._build import make_draw, make_scene, mesh, palette
-from conformance.features.core import GEOMETRY_POLICY, _color, _f
+from conformance.features.core import GEOMETRY_POLICY, _color, _f, _meta
 from conformance.scene import MAX_TARGET_SIDE
 
 FAMILY = "robust"
@@ -24,10 +24,6 @@ HUGE = 1e4
 TINY_W = 1e-30       # a w that a division would turn into 1e30
 
 ANCHOR = [[-0.9, -0.9, 0.5], [-0.3, -0.9, 0.5], [-0.9, -0.3, 0.5]]   # an ordinary triangle, bottom left
-
-
-def _meta(fid, case=None):
-    return {"feature": fid, **({"case": case} if case else {})}
 
 
 def _with_anchor(positions, colors, topology="triangles"):
