@@ -1,4 +1,4 @@
-"""The command line: run, replay, report, compare, merge, list, backends (`conformance`, and
+"""The command line: run, replay, report, compare, merge, baseline, list, backends (`conformance`, and
 `python -m conformance` through conformance/__main__.py).
 
 Exit codes: 0 nothing unexpected, 1 unexpected results, 2 bad usage or bad input (with a
@@ -65,7 +65,11 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--backend", default="numba", help="comma-separated backend names or package.module:Class")
     run.add_argument("--driver", default=None, help="comma-separated drivers for the backends that take one "
                      "(moderngl: llvmpipe, softpipe, auto; default auto: the backend's own choice)")
-    run.add_argument("--features", default="core", help="comma-separated ids, shell patterns (depth.*) or families (core)")
+    run.add_argument("--features", default=None, help="comma-separated ids, shell patterns (depth.*) or families "
+                     "(default: core; with --cases, every family)")
+    run.add_argument("--cases", default=None, metavar="PATTERN[,PATTERN]",
+                     help="run only these cases: shell patterns over FEATURE/CASE ids, e.g. "
+                     "'raster.coverage/shared_*,depth.test/search' (`conformance list --cases`)")
     run.add_argument("--examples", type=_positive(int), default=25,
                      help="generated examples per feature and backend, after the feature's directed cases "
                      "(0: the directed cases only)")
@@ -111,8 +115,20 @@ def build_parser() -> argparse.ArgumentParser:
     replay.add_argument("--driver", default=None, help="default: the scene's recorded driver (else auto)")
     replay.add_argument("--feature", default=None, help="policy to judge by (default: the scene's meta.feature)")
     replay.add_argument("--out", default=None, help="write reference/output/diff PNGs here")
+    replay.add_argument("--dump-gl", action="store_true",
+                        help="print what the backend gave its driver: generated GLSL, GL state, driver identity "
+                        "(the backend's Frame.debug sections; moderngl attaches them)")
 
-    sub.add_parser("list", help="the feature catalogue with § sections and backend support")
+    base = sub.add_parser("baseline", help="write a run's unexpected results as an expectations file to review "
+                          "and commit (deqp-runner's baseline)")
+    base.add_argument("dir", help="a results folder")
+    base.add_argument("-o", "--output", required=True, metavar="FILE", help="the expectations file to write")
+    base.add_argument("--expectations", default=None, metavar="OLD",
+                      help="an existing baseline: its entries that still hold are kept, stale ones dropped")
+
+    lst = sub.add_parser("list", help="the feature catalogue with § sections and backend support")
+    lst.add_argument("--cases", nargs="?", const="*", default=None, metavar="PATTERN[,PATTERN]",
+                     help="list case ids (FEATURE/CASE), one a line, optionally only those matching")
     backends = sub.add_parser("backends", help="backends with driver identity and precision")
     backends.add_argument("--json", action="store_true")
     return parser
@@ -207,7 +223,12 @@ def cmd_run(args) -> int:
             raise UsageError("--overwrite and --resume: choose one (replace the run, or finish it)")
         return _resume(Path(args.resume), exp, args)
     classes = _backend_classes(args.backend)
-    feats = _features(args.features)
+    feats = _features(args.features or ("core" if args.cases is None else ",".join(_families())))
+    patterns = None
+    if args.cases is not None:
+        patterns = _case_patterns(args.cases)
+        chosen = _select_cases(feats, patterns, args.size)
+        feats = [f for f in feats if f.id in chosen]
     drivers = _drivers(args.driver)
     _columns(classes, drivers)
     out = _fresh_out(Path(args.out), args.overwrite)
@@ -215,8 +236,30 @@ def cmd_run(args) -> int:
                            examples=args.examples, seed=args.seed, size=args.size, timeout_s=args.timeout,
                            memory_limit_mb=args.memory_limit, shrink=not args.no_shrink,
                            progress=not args.quiet, expectations=exp, retries=args.retries,
-                           shard=args.shard, skip_unavailable=args.skip_unavailable, argv=sys.argv[1:])
+                           shard=args.shard, skip_unavailable=args.skip_unavailable, argv=sys.argv[1:],
+                           cases=patterns)
     return _report_run(runner.run(cfg, classes), out, args)
+
+
+def _families():
+    from conformance import features
+    return features.FAMILIES
+
+
+def _case_patterns(text: str) -> list:
+    from conformance.harness import cases
+    try:
+        return cases.parse(text)
+    except cases.UnknownCase as exc:
+        raise UsageError(str(exc)) from None
+
+
+def _select_cases(feats, patterns, size) -> dict:
+    from conformance.harness import cases
+    try:
+        return cases.select(feats, patterns, size)
+    except cases.UnknownCase as exc:
+        raise UsageError(str(exc)) from None
 
 
 def _resume(out: Path, exp, args) -> int:
@@ -234,7 +277,8 @@ def _resume(out: Path, exp, args) -> int:
                            size=config["size"], timeout_s=config["timeout_s"],
                            memory_limit_mb=config["memory_limit_mb"], shrink=config["shrink"],
                            progress=not args.quiet, expectations=exp, retries=config["retries"],
-                           shard=tuple(config["shard"]), skip_unavailable=skip, argv=sys.argv[1:])
+                           shard=tuple(config["shard"]), skip_unavailable=skip, argv=sys.argv[1:],
+                           cases=config.get("cases"))
     return _report_run(runner.run(cfg, classes, resume=True), out, args)
 
 
@@ -250,8 +294,8 @@ def _table_and_exit(summary: dict, out) -> int:
 def _report_run(summary: dict, out: Path, args) -> int:
     code = _table_and_exit(summary, out)
     if args.write_expectations:
-        from conformance.results.expectations import write_baseline
-        count = write_baseline(summary["rows"], args.write_expectations)
+        from conformance.results import baseline
+        _, count = baseline.write(out, args.write_expectations)
         print(f"wrote {count} expectation(s) to {args.write_expectations}")
     print(f"results: {out}/summary.json, {out}/junit.xml; {summary['run']['duration_s']:.1f} s, "
           f"{summary['run']['reference']['compilations']} reference compilations")
@@ -361,6 +405,14 @@ def cmd_replay(args) -> int:
                   "examples): " + ", ".join(parts))
     if example.metrics:
         print("  " + json.dumps(example.metrics, sort_keys=True))
+    if args.dump_gl:
+        debug = getattr(example.frame, "debug", None) or {}
+        if not debug:
+            print(f"--dump-gl: {worker.hello.name} attached nothing about what it gave its driver "
+                  f"(Frame.debug is empty{'; the backend gave no frame' if example.frame is None else ''})")
+        for title, text in debug.items():
+            print(f"=== {title} ===")
+            print(str(text).rstrip("\n"))
     if args.out and example.expectation is not None:
         from conformance.harness import artefacts
         paths = artefacts.write_images(Path(args.out), "replay", scene.content_hash()[:16],
@@ -401,9 +453,34 @@ def cmd_compare(args) -> int:
     return EXIT_UNEXPECTED if result["counts"]["regressions"] else EXIT_OK
 
 
+def cmd_baseline(args) -> int:
+    """`conformance baseline DIR -o FILE`: the run's unexpected results as expectations to commit."""
+    from conformance.results import baseline, schema
+    folder = Path(args.dir)
+    if not (folder / schema.RESULTS).is_file():
+        raise UsageError(f"{folder}: not a results folder (no {schema.RESULTS})")
+    old = _expectations(args.expectations)
+    output = Path(args.output)
+    _writable_folder(output.parent if str(output.parent) else Path("."), "--output")
+    kept, new = baseline.write(folder, output, old)
+    print(f"wrote {kept + new} expectation(s) to {output}" + (f" ({kept} kept from {args.expectations}, {new} new)"
+                                                             if old is not None else ""))
+    print(f"review the reasons, commit it, then: conformance run ... --expectations {output}")
+    return EXIT_OK
+
+
 def cmd_list(args) -> int:
     from backends.registry import known_names, resolve
     from conformance import features
+    if args.cases is not None:
+        from conformance.harness import cases
+        feats = features.all_features()
+        chosen = _select_cases(feats, _case_patterns(args.cases), cases.LIST_SIZE)
+        for f in feats:
+            for name in cases.feature_cases(f):
+                if name in chosen.get(f.id, ()):
+                    print(f"{f.id}/{name}")
+        return EXIT_OK
     supported = {}
     for name in known_names():
         try:
@@ -443,7 +520,7 @@ def cmd_backends(args) -> int:
 
 
 COMMANDS = {"run": cmd_run, "replay": cmd_replay, "report": cmd_report, "compare": cmd_compare, "merge": cmd_merge,
-            "list": cmd_list, "backends": cmd_backends}
+            "baseline": cmd_baseline, "list": cmd_list, "backends": cmd_backends}
 
 
 def main(argv=None) -> int:

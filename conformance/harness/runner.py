@@ -19,11 +19,12 @@ from importlib import metadata
 from pathlib import Path
 
 from backends import registry
-from conformance.harness import artefacts
+from conformance.harness import artefacts, cases
 from conformance.harness.evaluate import Evaluator, Example, ReferenceCache
 from conformance.harness.search import SearchConfig, run_directed, run_search
 from conformance.harness.worker import DEFAULT_TIMEOUT_S, BackendWorker, WorkerUnavailable
 from conformance.results import schema
+from conformance.results.cases import SEARCH
 
 DEPENDENCIES = ("numpy", "jax", "jaxlib", "numba", "moderngl", "hypothesis", "scikit-image", "pillow")
 
@@ -45,6 +46,7 @@ class RunConfig:
     retries: int = 0
     shard: tuple = (1, 1)
     skip_unavailable: bool = False      # a column that cannot start is a skip, not a red run
+    cases: list | None = None           # --cases patterns over FEATURE/CASE; None runs every case
     argv: list = field(default_factory=list)
 
     def to_dict(self) -> dict:
@@ -53,7 +55,7 @@ class RunConfig:
                 "features": [f.id for f in self.features], "examples": self.examples, "seed": self.seed,
                 "size": self.size, "timeout_s": self.timeout_s, "memory_limit_mb": self.memory_limit_mb,
                 "shrink": self.shrink, "retries": self.retries, "shard": list(self.shard),
-                "skip_unavailable": self.skip_unavailable}
+                "skip_unavailable": self.skip_unavailable, "cases": self.cases}
 
 
 @dataclass
@@ -188,6 +190,7 @@ class Recorder:
         record = {
             "feature": feature.id, "backend": column.backend, "driver": column.driver_name,
             "scene_hash": scene.content_hash(), "seed": self.cfg.seed, "phase": phase, "name": name,
+            "case": name if phase == "directed" else SEARCH,
             "status": example.status, "reason": example.reason, "score": example.score,
             "triangles": scene.triangle_count(), "metrics": example.metrics,
             "artefacts": paths, "replay": replay, "timings": example.timings, "time": _now(),
@@ -329,18 +332,23 @@ def _run_cell(cfg: RunConfig, feature, column: Column, recorder: Recorder, refer
     def record(example, phase, name):
         recorder(column, feature, example, phase, name)
 
+    only = cases.wanted(feature, cases.select([feature], cfg.cases, cfg.size, strict=False) if cfg.cases else None)
+    directed = feature.directed(cfg.size)
+    # a cell that cannot run says so once, on its first selected case (the search case shows the
+    # first directed scene, as a cell's placeholder always has)
+    first = [(n, s) for n, s in directed if only is None or n in only][:1] or [(SEARCH, directed[0][1])]
     if column.unavailable:
-        for name, scene in feature.directed(cfg.size)[:1]:
+        for name, scene in first:
             record(Example(scene, "skip", reason=f"backend unavailable: {column.unavailable}"), "directed", name)
         return
     if feature.id not in column.worker.hello.capabilities:
-        for name, scene in feature.directed(cfg.size)[:1]:
+        for name, scene in first:
             record(Example(scene, "unsupported", reason=f"{column.backend} does not declare {feature.id}"),
                    "directed", name)
         return
     evaluate = Evaluator(column.worker, feature.policy, references, retries=cfg.retries)
-    run_directed(feature, cfg.size, evaluate, record)
-    if cfg.examples > 0:
+    run_directed(feature, cfg.size, evaluate, record, only)
+    if cfg.examples > 0 and (only is None or SEARCH in only):
         database = Path(cfg.out) / "hypothesis" / feature.id / f"{column.backend}-{column.driver_name}"
         if database.exists():
             shutil.rmtree(database)     # a cell starts from nothing, so a resumed cell replays identically

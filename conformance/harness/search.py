@@ -65,10 +65,13 @@ class SearchConfig:
     shrink: bool = True
 
 
-def run_directed(feature, size: int, evaluate: Callable, record: Callable):
-    """Evaluate each directed case once; returns the failing examples."""
+def run_directed(feature, size: int, evaluate: Callable, record: Callable, only=None):
+    """Evaluate each directed case once (only: the names to run, None for all); returns the
+    failing examples."""
     failures = []
     for name, scene in feature.directed(size):
+        if only is not None and name not in only:
+            continue
         example = evaluate(scene)
         record(example, phase="directed", name=name)
         if example.failing:

@@ -55,8 +55,21 @@ class Expectation:
     reason: str = ""
     index: int = 0           # position in the file (expect[index])
 
+    @property
+    def case_level(self) -> bool:
+        """An entry whose `feature` names cases (`raster.coverage/search`, `depth.*/lecture_*`)."""
+        return "/" in self.feature
+
     def matches(self, feature: str, backend: str, driver: str) -> bool:
-        return (fnmatch.fnmatchcase(feature, self.feature) and fnmatch.fnmatchcase(backend, self.backend)
+        """Whether a feature-level entry matches a feature row (a case-level entry never does)."""
+        return (not self.case_level and fnmatch.fnmatchcase(feature, self.feature)
+                and fnmatch.fnmatchcase(backend, self.backend) and fnmatch.fnmatchcase(driver, self.driver))
+
+    def matches_case(self, case: str, backend: str, driver: str) -> bool:
+        """Whether the entry matches a case row: a case-level entry by the case id, a feature-level
+        one by the case's feature."""
+        name = case if self.case_level else case.partition("/")[0]
+        return (fnmatch.fnmatchcase(name, self.feature) and fnmatch.fnmatchcase(backend, self.backend)
                 and fnmatch.fnmatchcase(driver, self.driver))
 
 
@@ -69,6 +82,13 @@ class Expectations:
         """The first entry matching the row, or None."""
         for entry in self.entries:
             if entry.matches(feature, backend, driver):
+                return entry
+        return None
+
+    def match_case(self, case: str, backend: str, driver: str):
+        """The first entry matching a case row (`FEATURE/CASE`), case-level or feature-level, or None."""
+        for entry in self.entries:
+            if entry.matches_case(case, backend, driver):
                 return entry
         return None
 
@@ -186,6 +206,64 @@ def apply(rows, expectations: Expectations) -> list:
     return out
 
 
+# Reported statuses, best to worst, for a feature row derived from its mapped cases: what needs a
+# person's attention first (the report's roll-up order, reports/statuses.py).
+SEVERITY = ("skip", "unsupported", "pass", "expected-fail", "warn", "flake", "unexpected-pass",
+            "fail", "timeout", "crash", "error")
+
+
+def _map_case(row: dict, entry) -> dict:
+    """A case row mapped by its first matching entry. Under a feature-level entry only the case's
+    failures are mapped: that entry expects the *feature* to fail, not every one of its cases, so a
+    passing case stays a pass (the feature row reports a stale entry as unexpected-pass)."""
+    new = {k: v for k, v in row.items() if k not in ("actual_status", "expected", "expectation_reason")}
+    raw = _raw_status(row)
+    new["status"] = raw
+    if entry is None:
+        return new
+    new["expected"] = entry.status
+    new["expectation_reason"] = entry.reason
+    mapped = map_status(raw, entry.status)
+    if not entry.case_level and mapped == "unexpected-pass":
+        mapped = raw
+    if mapped != raw:
+        new["status"] = mapped
+        new["actual_status"] = raw
+    return new
+
+
+def apply_with_cases(rows, cases, expectations: Expectations) -> tuple:
+    """(feature rows, case rows) mapped by the expectations (the inputs are not modified).
+
+    Case rows: the first entry matching the case, case-level (`FEATURE/CASE` patterns) or
+    feature-level. Feature rows: a feature-level entry maps the row as `apply` does; a row that no
+    feature-level entry matches takes the worst (SEVERITY) of its cases' mapped statuses once any
+    of its cases was matched, keeping the recorded status in `actual_status`.
+    """
+    mapped_cases = [_map_case(c, expectations.match_case(c["case"], c["backend"], c["driver"]))
+                    for c in cases]
+    per_cell: dict = {}
+    for c in mapped_cases:
+        per_cell.setdefault((c["feature"], c["backend"], c["driver"]), []).append(c)
+    out = []
+    for row in apply(rows, expectations):
+        mine = per_cell.get((row["feature"], row["backend"], row["driver"]), [])
+        if "expected" in row or not any("expected" in c for c in mine):
+            out.append(row)
+            continue
+        worst_case = max(mine, key=lambda c: SEVERITY.index(c["status"]) if c["status"] in SEVERITY else -1)
+        new = dict(row)
+        if worst_case["status"] != row["status"]:
+            new["status"], new["actual_status"] = worst_case["status"], row["status"]
+        matched = [c for c in mine if "expected" in c]
+        shown = worst_case if "expected" in worst_case else matched[0]
+        new["expected"] = shown["expected"]
+        new["expectation_reason"] = f"{shown['name']}: {shown['expectation_reason']}" + (
+            f" (and {len(matched) - 1} more case(s))" if len(matched) > 1 else "")
+        out.append(new)
+    return out, mapped_cases
+
+
 def count_unexpected(rows) -> int:
     return sum(1 for r in rows if is_unexpected(r["status"]))
 
@@ -193,7 +271,7 @@ def count_unexpected(rows) -> int:
 def apply_to_summary(summary: dict, expectations: Expectations) -> dict:
     """A copy of a summary.json dict with its rows mapped and ``unexpected`` recounted."""
     new = dict(summary)
-    new["rows"] = apply(summary.get("rows", []), expectations)
+    new["rows"], new["cases"] = apply_with_cases(summary.get("rows", []), summary.get("cases", []), expectations)
     new["unexpected"] = count_unexpected(new["rows"])
     new["expectations"] = {"path": expectations.path, "entries": len(expectations)}
     return new

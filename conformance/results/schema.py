@@ -201,14 +201,15 @@ def _triangles(record) -> int:
     return record.get("triangles", 1 << 30)
 
 
-def summarize_row(records: list) -> dict:
-    """One feature × backend × driver row from its example records."""
+def summarize_row(records: list, with_bias: bool = True) -> dict:
+    """One feature × backend × driver row from its example records (with_bias=False: without
+    the cell's bias verdict, for one case of the cell, conformance.results.cases)."""
     first = records[0]
     statuses = [r["status"] for r in records]
     counts = {}
     for s in statuses:
         counts[s] = counts.get(s, 0) + 1
-    bias = cell_bias(records)
+    bias = cell_bias(records) if with_bias else None
     status = worst(statuses + (["fail"] if bias and bias["status"] == "fail" else []))
     worst_metrics, median_metrics = {}, {}
     for name in METRICS_REPORTED:
@@ -300,9 +301,11 @@ def summarize(records: list, run_info: dict, expectations=None) -> dict:
     for r in records:
         groups.setdefault(row_key(r), []).append(r)
     rows = sorted((summarize_row(rs) for rs in groups.values()), key=_row_order(run_info))
+    from conformance.results.cases import summarize_cases
+    case_rows = summarize_cases(records)
     if expectations is not None:
-        from conformance.results.expectations import apply
-        rows = apply(rows, expectations)
+        from conformance.results.expectations import apply_with_cases
+        rows, case_rows = apply_with_cases(rows, case_rows, expectations)
     columns = list(dict.fromkeys((r["backend"], r["driver"]) for r in rows))
     totals = {}
     for backend, driver in columns:
@@ -316,7 +319,8 @@ def summarize(records: list, run_info: dict, expectations=None) -> dict:
     unexpected = [r for r in rows if r["status"] in UNEXPECTED]
     unavailable = [{"column": f"{c.get('backend')}/{c.get('driver')}", "reason": c["unavailable"]}
                    for c in run_info.get("columns", []) if isinstance(c, dict) and c.get("unavailable")]
-    summary = {"schema": SCHEMA, "run": run_info, "rows": rows, "columns": [list(c) for c in columns],
+    summary = {"schema": SCHEMA, "run": run_info, "rows": rows, "cases": case_rows,
+               "columns": [list(c) for c in columns],
                "totals": totals, "unexpected": len(unexpected), "unavailable": unavailable,
                "skip_unavailable": bool((run_info.get("config") or {}).get("skip_unavailable")),
                "ambiguous_high": AMBIGUOUS_HIGH}
