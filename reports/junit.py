@@ -1,13 +1,17 @@
-"""junit.xml for CI: one testsuite per backend × driver column, one testcase per feature.
+"""junit.xml for CI: one testsuite per backend × driver column, one testcase per case.
 
     <testsuites name="conformance" tests= failures= errors= skipped= time=>
       <testsuite name="conformance.moderngl.llvmpipe" ...>
         <properties> backend, driver, renderer, version, seed </properties>
-        <testcase classname="conformance.moderngl.llvmpipe" name="depth.test" time=...>
+        <testcase classname="conformance.moderngl.llvmpipe.depth.test" name="search" time=...>
           <failure message="fail: 12 bad px, worst ssim 0.9123, ...; replay: conformance replay ...">
             reason, metrics, replay command, minimal scene, feature page
           </failure>
 
+A case is a directed case, the search or the bias verdict of a cell (conformance.results.cases);
+its classname is the column's followed by the feature id, so the feature is the class and CI tools
+that ignore suite names still keep columns apart. A folder without records (a bare summary) gets
+one testcase per feature row, classname the column's, as before cases existed.
 Mapping (docs/reports.md): fail, timeout, crash, unexpected-pass → <failure> (type = the status);
 error (the harness failed) → <error>; unsupported, skip → <skipped>; pass, warn, flake and
 expected-fail pass, the last three with a <system-out> note saying what was recorded.
@@ -20,6 +24,7 @@ from pathlib import Path
 
 from reports.html import _row_replay, feature_page_name
 from reports.load import load_results
+from conformance.results.cases import record_case
 
 FAILURE = ("fail", "timeout", "crash", "unexpected-pass")
 ERROR = ("error",)
@@ -67,6 +72,57 @@ def _row_seconds(records) -> float:
     return total
 
 
+def _worst(records) -> dict:
+    """The worst of the metrics the failure message names, over some records."""
+    worst = {}
+    for r in records:
+        for name, value in (r.get("metrics") or {}).items():
+            if name in ("bad_pixels", "ssim", "max_abs", "depth_bad_pixels") and isinstance(value, (int, float)):
+                worst[name] = min(worst.get(name, value), value) if name == "ssim" else max(worst.get(name, value), value)
+    return worst
+
+
+def _testcase(suite, cname: str, name: str, row: dict, seconds: float, metrics: str, replay, page: str, counts: dict):
+    """One testcase for a case row (or, for a folder without records, a feature row)."""
+    case = ET.SubElement(suite, "testcase", classname=cname, name=name, time=f"{seconds:.3f}")
+    counts["tests"] += 1
+    counts["time"] += seconds
+    status = row["status"]
+    reason = clean(row.get("reason") or "")
+    if status in FAILURE:
+        head = status if status != "unexpected-pass" else \
+            "unexpected pass (the expectations file says it fails: update it)"
+        message = "; ".join(p for p in (f"{head}: {metrics}" if metrics else head, reason,
+                                        f"replay: {replay}" if replay else "") if p)
+        body = "\n".join(p for p in (
+            f"status: {status}" + (f" (recorded {row['actual_status']})" if row.get("actual_status") else ""),
+            f"reason: {reason}" if reason else "", f"metrics: {metrics}" if metrics else "",
+            f"examples: {row.get('examples')}", f"replay: {replay}" if replay else "",
+            f"minimal scene: {row['minimal_scene']}" if row.get("minimal_scene") else "",
+            f"expectation: {clean(row['expectation_reason'])}" if row.get("expectation_reason") else "",
+            f"report: {page}") if p)
+        el = ET.SubElement(case, "failure", message=clean(message), type=status)
+        el.text = clean(body)
+        counts["failures"] += 1
+    elif status in ERROR:
+        el = ET.SubElement(case, "error", message=clean(f"harness error: {reason}"), type="error")
+        el.text = clean("\n".join(p for p in (reason, f"replay: {replay}" if replay else "",
+                                               f"report: {page}") if p))
+        counts["errors"] += 1
+    elif status in SKIPPED:
+        ET.SubElement(case, "skipped", message=clean(f"{status}: {reason}" if reason else status))
+        counts["skipped"] += 1
+    elif status in NOTED:
+        note = {"warn": "quality warning (relaxed tier)",
+                "flake": f"flaky: recorded {row.get('actual_status') or status}",
+                "expected-fail": f"expected failure: recorded {row.get('actual_status') or 'fail'}"}[status]
+        out = ET.SubElement(case, "system-out")
+        out.text = clean("\n".join(p for p in (
+            note, f"expectation: {row['expectation_reason']}" if row.get("expectation_reason") else "",
+            f"reason: {reason}" if reason else "", f"metrics: {metrics}" if metrics else "",
+            f"replay: {replay}" if replay else "", f"report: {page}") if p))
+
+
 def build_junit(res) -> ET.Element:
     root = ET.Element("testsuites", name="conformance")
     totals = {"tests": 0, "failures": 0, "errors": 0, "skipped": 0, "time": 0.0}
@@ -88,47 +144,20 @@ def build_junit(res) -> ET.Element:
             row = res.rows.get(key)
             if row is None:
                 continue          # not run in this column: nothing to report (the HTML says "not run")
-            seconds = _row_seconds(res.records.get(key, []))
-            case = ET.SubElement(suite, "testcase", classname=cname, name=fid, time=f"{seconds:.3f}")
-            counts["tests"] += 1
-            counts["time"] += seconds
-            status = row["status"]
-            reason = clean(row.get("reason") or "")
-            replay = _row_replay(res, key)
-            metrics = metric_summary(row)
+            records = res.records.get(key, [])
             page = feature_page_name(*key)
-            if status in FAILURE:
-                head = status if status != "unexpected-pass" else \
-                    "unexpected pass (the expectations file says it fails: update it)"
-                message = "; ".join(p for p in (f"{head}: {metrics}" if metrics else head, reason,
-                                                f"replay: {replay}" if replay else "") if p)
-                body = "\n".join(p for p in (
-                    f"status: {status}" + (f" (recorded {row['actual_status']})" if row.get("actual_status") else ""),
-                    f"reason: {reason}" if reason else "", f"metrics: {metrics}" if metrics else "",
-                    f"examples: {row.get('examples')}", f"replay: {replay}" if replay else "",
-                    f"minimal scene: {row['minimal_scene']}" if row.get("minimal_scene") else "",
-                    f"expectation: {clean(row['expectation_reason'])}" if row.get("expectation_reason") else "",
-                    f"report: {page}") if p)
-                el = ET.SubElement(case, "failure", message=clean(message), type=status)
-                el.text = clean(body)
-                counts["failures"] += 1
-            elif status in ERROR:
-                el = ET.SubElement(case, "error", message=clean(f"harness error: {reason}"), type="error")
-                el.text = clean("\n".join(p for p in (reason, f"replay: {replay}" if replay else "",
-                                                       f"report: {page}") if p))
-                counts["errors"] += 1
-            elif status in SKIPPED:
-                ET.SubElement(case, "skipped", message=clean(f"{status}: {reason}" if reason else status))
-                counts["skipped"] += 1
-            elif status in NOTED:
-                note = {"warn": "quality warning (relaxed tier)",
-                        "flake": f"flaky: recorded {row.get('actual_status') or status}",
-                        "expected-fail": f"expected failure: recorded {row.get('actual_status') or 'fail'}"}[status]
-                out = ET.SubElement(case, "system-out")
-                out.text = clean("\n".join(p for p in (
-                    note, f"expectation: {row['expectation_reason']}" if row.get("expectation_reason") else "",
-                    f"reason: {reason}" if reason else "", f"metrics: {metrics}" if metrics else "",
-                    f"replay: {replay}" if replay else "", f"report: {page}") if p))
+            case_rows = res.cases.get(key)
+            if not case_rows:     # a folder without records: the feature row is the one testcase
+                seconds = _row_seconds(records)
+                _testcase(suite, cname, fid, row, seconds, metric_summary(row), _row_replay(res, key), page, counts)
+                continue
+            for case in case_rows:
+                mine = [r for r in records if record_case(r) == case["name"]]
+                seconds = _row_seconds(mine)
+                replay = case.get("replay") or next((r.get("replay") for r in mine if r.get("status") == case.get(
+                    "actual_status", case["status"]) and r.get("replay")), None)
+                _testcase(suite, f"{cname}.{fid}", case["name"], case, seconds, metric_summary({"worst": _worst(mine)}),
+                          replay, page, counts)
         for k in ("tests", "failures", "errors", "skipped"):
             suite.set(k, str(counts[k]))
             totals[k] += counts[k]

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from conformance.results import schema as cres
+from conformance.results.cases import CASE_KEYS, by_cell, summarize_cases
 
 ROW_KEYS = ("feature", "backend", "driver", "status")
 
@@ -31,6 +32,7 @@ class Results:
     records: dict                    # (feature, backend, driver) -> [record, ...] in file order
     columns: list                    # [(backend, driver), ...] in run order
     notes: list = field(default_factory=list)
+    cases: dict = field(default_factory=dict)   # (feature, backend, driver) -> [case row, ...]
 
     def column_info(self, backend: str, driver: str) -> dict:
         """run.json's entry for a column (describe, precision, spec, unavailable), or {}."""
@@ -64,6 +66,12 @@ def _check_row(path: Path, where: str, row) -> dict:
         if not isinstance(row.get(key), str) or not row.get(key):
             problem = "missing" if key not in row else f"not a non-empty string ({row[key]!r})"
             raise ResultsError(f"{path}: {where}: {key!r} {problem}")
+    return row
+
+
+def _check_case(path: Path, where: str, row) -> dict:
+    if not isinstance(row, dict) or not all(isinstance(row.get(k), str) and row.get(k) for k in CASE_KEYS):
+        raise ResultsError(f"{path}: {where}: a case row needs non-empty strings {', '.join(CASE_KEYS)}")
     return row
 
 
@@ -110,9 +118,15 @@ def load_results(folder, expectations=None) -> Results:
         notes.append(f"{cres.RUN} is missing: run information taken from {cres.SUMMARY}"
                      if run else f"{cres.RUN} is missing: no run information")
     rows_list = [_check_row(summary_path, f"rows[{i}]", r) for i, r in enumerate(summary["rows"])]
+    # case rows: the summary's (docs/results.md, "Cases"), or derived from the records for a
+    # folder written before cases existed
+    case_list = summary.get("cases")
+    if not isinstance(case_list, list):
+        case_list = summarize_cases(records)
+    case_list = [_check_case(summary_path, f"cases[{i}]", c) for i, c in enumerate(case_list)]
     if expectations is not None:
-        from conformance.results.expectations import apply
-        rows_list = apply(rows_list, expectations)
+        from conformance.results.expectations import apply_with_cases
+        rows_list, case_list = apply_with_cases(rows_list, case_list, expectations)
     rows = {cres.row_key(r): r for r in rows_list}
     grouped: dict = {}
     for rec in records:
@@ -128,4 +142,4 @@ def load_results(folder, expectations=None) -> Results:
             columns.append((c["backend"], c["driver"]))
     columns += [(k[1], k[2]) for k in rows] + [(k[1], k[2]) for k in grouped]
     return Results(path=folder, run=run, summary=summary, rows=rows, records=grouped,
-                   columns=list(dict.fromkeys(columns)), notes=notes)
+                   columns=list(dict.fromkeys(columns)), notes=notes, cases=by_cell(case_list))

@@ -296,21 +296,25 @@ def test_no_network_assets(report):
 
 
 def test_junit(report):
+    """One testcase per case: each directed case, and the search of a cell (its generated and
+    minimal examples), the feature id in the classname after the column's."""
     root = ET.parse(report / "junit.xml").getroot()
     cases = root.findall(".//testcase")
-    assert len(cases) == len(PLAN)                       # one per feature × column that ran
-    assert int(root.get("tests")) == len(PLAN)
+    expected = sum(sum(1 for r in rs if r[1] == "directed") + any(r[1] != "directed" for r in rs)
+                   for rs in PLAN.values())
+    assert len(cases) == expected == int(root.get("tests")) == 23
     by = {(c.get("classname"), c.get("name")): c for c in cases}
-    fail = by[("conformance.moderngl.softpipe", "depth.precision")]
+    fail = by[("conformance.moderngl.softpipe.depth.precision", "search")]
     failure = fail.find("failure")
     assert failure is not None and failure.get("type") == "fail"
     assert "conformance replay" in failure.get("message") and "40 bad px" in failure.get("message")
-    assert by[("conformance.moderngl.llvmpipe", "texture.bilinear")].find("failure").get("type") == "crash"
-    assert by[("conformance.moderngl.softpipe", "texture.bilinear")].find("failure").get("type") == "timeout"
-    assert by[("conformance.moderngl.softpipe", "fog.linear")].find("error") is not None
-    assert by[("conformance.numba.numba", "texture.bilinear")].find("skipped") is not None
-    assert by[("conformance.numba.numba", "blend.alpha")].find("skipped") is not None
-    assert len(list(by[("conformance.numba.numba", "mesh.triangles")])) == 0   # a plain pass
+    assert len(list(by[("conformance.moderngl.softpipe.depth.precision", "example-0")])) == 0   # its directed case passed
+    assert by[("conformance.moderngl.llvmpipe.texture.bilinear", "search")].find("failure").get("type") == "crash"
+    assert by[("conformance.moderngl.softpipe.texture.bilinear", "example-0")].find("failure").get("type") == "timeout"
+    assert by[("conformance.moderngl.softpipe.fog.linear", "example-0")].find("error") is not None
+    assert by[("conformance.numba.numba.texture.bilinear", "example-0")].find("skipped") is not None
+    assert by[("conformance.numba.numba.blend.alpha", "example-0")].find("skipped") is not None
+    assert len(list(by[("conformance.numba.numba.mesh.triangles", "search")])) == 0   # a plain pass
     assert int(root.get("failures")) == 4 and int(root.get("errors")) == 1 and int(root.get("skipped")) == 2
     suites = root.findall("testsuite")
     assert [s.get("name") for s in suites] == ["conformance.numba.numba", "conformance.moderngl.llvmpipe",
@@ -327,9 +331,37 @@ def test_expectations_at_report_time(tmp_path):
     assert cells[("mesh.triangles", "numba/numba")][0] == "unexpected-pass"
     root = ET.parse(out / "junit.xml").getroot()
     by = {(c.get("classname"), c.get("name")): c for c in root.findall(".//testcase")}
-    xf = by[("conformance.moderngl.softpipe", "depth.precision")]
+    xf = by[("conformance.moderngl.softpipe.depth.precision", "search")]
     assert xf.find("failure") is None and "4 subpixel bits" in xf.find("system-out").text
-    assert by[("conformance.numba.numba", "mesh.triangles")].find("failure").get("type") == "unexpected-pass"
+    # the feature-level entry expects the feature to fail: its passing directed case stays a pass
+    assert len(list(by[("conformance.moderngl.softpipe.depth.precision", "example-0")])) == 0
+    # and where no case fails, every case is the stale entry's unexpected pass
+    for name in ("example-0", "search"):
+        assert by[("conformance.numba.numba.mesh.triangles", name)].find("failure").get("type") == "unexpected-pass"
+
+
+def test_case_level_expectations_at_report_time(tmp_path):
+    """An entry naming FEATURE/CASE maps that case; the feature row takes its cases' worst."""
+    out = make_results(tmp_path / "run")
+    exp = Expectations([Expectation("depth.precision/search", "fail", driver="softpipe", reason="d16 on softpipe"),
+                        Expectation("fog.linear/example-0", "fail", backend="numba", reason="fog bug"),
+                        Expectation("mesh.triangles/search", "fail", backend="numba", reason="stale case")])
+    write_all(out, features=FEATURES, expectations=exp)
+    cells = parse_html(out / "index.html").cells
+    assert cells[("depth.precision", "moderngl/softpipe")][0] == "expected-fail"
+    assert cells[("fog.linear", "numba/numba")][0] == "expected-fail"
+    assert cells[("mesh.triangles", "numba/numba")][0] == "unexpected-pass"    # a stale case entry
+    assert cells[("mesh.triangles", "moderngl/llvmpipe")][0] == "pass"         # backend numba only
+    root = ET.parse(out / "junit.xml").getroot()
+    by = {(c.get("classname"), c.get("name")): c for c in root.findall(".//testcase")}
+    assert "d16 on softpipe" in by[("conformance.moderngl.softpipe.depth.precision", "search")].find("system-out").text
+    assert by[("conformance.numba.numba.mesh.triangles", "search")].find("failure").get("type") == "unexpected-pass"
+    assert len(list(by[("conformance.numba.numba.mesh.triangles", "example-0")])) == 0
+    # a case entry for another case does not hide a failure
+    exp = Expectations([Expectation("depth.precision/example-0", "fail", driver="softpipe", reason="wrong case")])
+    summary = cres.summarize(cres.read_records(out), cres.read_run(out), exp)
+    row = next(r for r in summary["rows"] if (r["feature"], r["driver"]) == ("depth.precision", "softpipe"))
+    assert row["status"] == "fail" and summary["unexpected"] >= 1
 
 
 def test_registry_is_optional(tmp_path):

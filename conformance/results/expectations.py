@@ -215,7 +215,7 @@ SEVERITY = ("skip", "unsupported", "pass", "expected-fail", "warn", "flake", "un
 def _map_case(row: dict, entry) -> dict:
     """A case row mapped by its first matching entry. Under a feature-level entry only the case's
     failures are mapped: that entry expects the *feature* to fail, not every one of its cases, so a
-    passing case stays a pass (the feature row reports a stale entry as unexpected-pass)."""
+    passing case stays a pass (unless no case of the feature fails: apply_with_cases)."""
     new = {k: v for k, v in row.items() if k not in ("actual_status", "expected", "expectation_reason")}
     raw = _raw_status(row)
     new["status"] = raw
@@ -248,6 +248,11 @@ def apply_with_cases(rows, cases, expectations: Expectations) -> tuple:
     out = []
     for row in apply(rows, expectations):
         mine = per_cell.get((row["feature"], row["backend"], row["driver"]), [])
+        if row["status"] == "unexpected-pass":
+            # a feature-level entry expects a failure and no case fails: each case says so
+            for c in mine:
+                if c["status"] in PASSING:
+                    c["status"], c["actual_status"] = "unexpected-pass", c["status"]
         if "expected" in row or not any("expected" in c for c in mine):
             out.append(row)
             continue
