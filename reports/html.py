@@ -17,6 +17,7 @@ import jinja2
 
 from conformance.results import pictures
 from conformance.results import schema as cres
+from conformance.results.cases import record_case
 from conformance.results.expectations import is_unexpected
 from reports import lecture
 from reports import statuses as st
@@ -285,6 +286,22 @@ def _scene_json(res: Results, rel):
     return text, note
 
 
+def _debug(res: Results, record: dict, from_dir: str):
+    """What the backend gave its driver for this example (artefacts' debug, Frame.debug): a list
+    of (title, text) and the file's link, or None where the backend attached nothing."""
+    rel = (record.get("artefacts") or {}).get("debug")
+    if not rel:
+        return None
+    try:
+        sections = json.loads((res.path / rel).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError):
+        return {"sections": [], "href": None, "missing": rel}
+    if not isinstance(sections, dict):
+        return {"sections": [], "href": None, "missing": rel}
+    return {"sections": [(str(k), str(v)[:SCENE_JSON_LIMIT]) for k, v in sections.items()],
+            "href": href(rel, from_dir), "missing": None}
+
+
 def _example_view(res: Results, record: dict, from_dir: str, index: int) -> dict:
     metrics = record.get("metrics") or {}
     scene = (record.get("artefacts") or {}).get("scene")
@@ -297,7 +314,7 @@ def _example_view(res: Results, record: dict, from_dir: str, index: int) -> dict
             "local_replay": _local_replay(record), "images": _images(res, record, from_dir),
             "zoom_images": _images(res, record, from_dir, "_zoom"), "zoom": _zoom(record),
             "ambiguous": metrics.get("ambiguous_fraction"), "high_ambiguity": cres.high_ambiguity(record),
-            "labels": []}
+            "debug": _debug(res, record, from_dir), "case": record_case(record), "labels": []}
 
 
 def _minimal_record(row: dict, records: list):
@@ -369,7 +386,7 @@ def build_feature_page(res: Results, key: tuple, meta: dict, plot_rel, anchors: 
                 (row.get("counts") or {}).items(), key=lambda kv: -st.severity(kv[0])),
             "worst_metrics": row.get("worst") or {}, "median_metrics": row.get("median") or {},
             "plot": href(plot_rel, FEATURES_DIR) if plot_rel else None, "column_info": info,
-            "replay": _row_replay(res, key), "timings": timings}
+            "replay": _row_replay(res, key), "timings": timings, "cases": res.cases.get(key, [])}
 
 
 # ---------------------------------------------------------------- the plot

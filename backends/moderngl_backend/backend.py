@@ -11,6 +11,7 @@ close()), as engines cache shader permutations; nothing else outlives a scene.
 """
 from __future__ import annotations
 
+import functools
 import os
 import re
 import time
@@ -22,7 +23,7 @@ from backends.base import BackendUnavailable, Frame, Unsupported
 from conformance.contract.precision import Precision
 from conformance.contract.scene import Scene
 
-from . import glsl, rawgl
+from . import gldump, glsl, rawgl
 
 INSTALL_HINT = "apt-get install libegl1 libgl1-mesa-dri"
 SOFTWARE_DRIVERS = ("llvmpipe", "softpipe", "swrast")
@@ -54,6 +55,7 @@ ATTACHMENTS = {
                  (rawgl.GL_STENCIL_INDEX8, rawgl.GL_STENCIL_ATTACHMENT)],
     ("none", 8): [(rawgl.GL_STENCIL_INDEX8, rawgl.GL_STENCIL_ATTACHMENT)],
 }
+GL_MODE_NAMES = {"triangles": "GL_TRIANGLES", "strip": "GL_TRIANGLE_STRIP", "fan": "GL_TRIANGLE_FAN"}
 DEPTH_BITS = {"d16": 16, "d24": 24, "d32f": 32}
 PROGRAM_CACHE_SIZE = 32
 _CONTEXTS_MADE = 0   # EGL contexts created in this process (GALLIUM_DRIVER is read at the first)
@@ -354,16 +356,19 @@ class ModernglBackend:
         has_stencil = target.stencil_bits == 8
         compiled_before = self._compiled
         self._reset_state()
+        self._dump = gldump.Dump(self._driver_lines())
+        self._gl_errors: list = []     # errors pending when the dump queried state (its own are dropped)
         try:
             fbo = self._make_framebuffer(width, height, target.color_format, *key)
             fbo.use()
-            for p in scene.passes:
+            self._dump.framebuffer(self._queried(gldump.framebuffer))
+            for index, p in enumerate(scene.passes):
                 self._clear(target, p.clear, has_depth, has_stencil)
                 lights = self._lights_view(p)
                 for draw in p.draws:
-                    self._draw(scene, p, draw, target, lights, has_depth)
+                    self._draw(scene, p, draw, target, lights, has_depth, index)
             color, depth, stencil = self._read(fbo, target, width, height, has_depth, has_stencil)
-            errors = rawgl.drain_errors()
+            errors = self._gl_errors + rawgl.drain_errors()
             if errors:
                 raise RuntimeError(f"moderngl/{self.driver}: GL error(s) {[hex(e) for e in errors]} while rendering")
         finally:
@@ -374,7 +379,29 @@ class ModernglBackend:
                 "programs_compiled": self._compiled - compiled_before,
                 "driver": self.driver,
                 "depth_path": "glClipControl" if self.clip_control else "remap"}
-        return Frame(color=color, depth=depth, stencil=stencil, info=info)
+        return Frame(color=color, depth=depth, stencil=stencil, info=info, debug=self._dump.sections)
+
+    def _driver_lines(self) -> list:
+        """The driver's identity and the backend's own choices, the dump's first section."""
+        lines = [f"GL_VENDOR: {self.vendor}", f"GL_RENDERER: {self.renderer}", f"GL_VERSION: {self.version}",
+                 f"GL_SHADING_LANGUAGE_VERSION: {gldump.gl_string(gldump.GL_SHADING_LANGUAGE_VERSION)}",
+                 f"GL_SUBPIXEL_BITS: {self.subpixel_bits}",
+                 "depth: " + ("glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE)" if self.clip_control
+                              else "z' = 2z - w in the vertex shader (no glClipControl)"),
+                 "y: " + ("clip y negated in the vertex shader, glFrontFace(GL_CW), rows read as stored"
+                          if self.y_flip == "shader" else "GL's orientation, rows flipped after glReadPixels")]
+        if self.PLANTED:
+            lines.append(f"PLANTED BUGS in the generated GLSL: {', '.join(self.PLANTED)} (backends/moderngl_backend/planted.py)")
+        return lines
+
+    def _queried(self, read, *args):
+        """Run a state query for the dump without letting it touch the render's error check: errors
+        already pending are kept for that check, the query's own (a driver refusing a query) dropped."""
+        self._gl_errors += rawgl.drain_errors()
+        try:
+            return read(*args)
+        finally:
+            rawgl.drain_errors()
 
     @staticmethod
     def _lights_view(p):
@@ -391,7 +418,7 @@ class ModernglBackend:
             out.append((light.type, np.asarray(light.color, dtype=np.float64), vec))
         return out
 
-    def _draw(self, scene, p, draw, target, lights, has_depth) -> None:
+    def _draw(self, scene, p, draw, target, lights, has_depth, pass_index=0) -> None:
         mgl, ctx = self._mgl, self.ctx
         mesh = draw.mesh
         count = mesh.vertex_count
@@ -405,6 +432,8 @@ class ModernglBackend:
                               flip_y=self.y_flip == "shader",
                               planted=self.PLANTED)
         prog = self._program(key)
+        uniforms: dict = {}
+        _set = functools.partial(_set_uniform, into=uniforms)
 
         # World matrix W = model . N_leaf ... N_root, then W . view, in float64 on the CPU.
         world = np.asarray(draw.model, dtype=np.float64)
@@ -458,6 +487,11 @@ class ModernglBackend:
         else:
             rawgl.glDepthMask(0)
         mode = {"triangles": mgl.TRIANGLES, "strip": mgl.TRIANGLE_STRIP, "fan": mgl.TRIANGLE_FAN}[mesh.topology]
+        call = (f"{'glDrawElements' if ibo is not None else 'glDrawArrays'}({GL_MODE_NAMES[mesh.topology]}, {count}"
+                f"{', GL_UNSIGNED_INT' if ibo is not None else ''}) with GL program {prog.glo}; {n} vertices "
+                f"interleaved float32 (position 4f, normal 3f, colour 4f)")
+        self._dump.draw(pass_index, glsl.sources(key), call,
+                        self._queried(gldump.draw_state, self.clip_control), uniforms)
         vao.render(mode=mode, vertices=count)
 
     def _read(self, fbo, target, width, height, has_depth, has_stencil):
@@ -516,9 +550,12 @@ class ModernglBackend:
         return resolved, depth, stencil
 
 
-def _set(prog, name, value) -> None:
-    """Write a uniform if the compiler kept it (unused uniforms are optimised away)."""
+def _set_uniform(prog, name, value, into: dict) -> None:
+    """Write a uniform if the compiler kept it (unused uniforms are optimised away), and note the
+    value written in `into` (the GL dump's)."""
     member = prog.get(name, None)
     if member is None:
         return
-    member.write(value if isinstance(value, bytes) else np.asarray(value, dtype=np.float32).tobytes())
+    data = value if isinstance(value, bytes) else np.asarray(value, dtype=np.float32).tobytes()
+    member.write(data)
+    into[name] = gldump.uniform_text(data)

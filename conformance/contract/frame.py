@@ -18,8 +18,14 @@ class Frame:
     depth: (H, W) float64 in [0, 1] as the depth buffer holds it, or None without depth.
     stencil: (H, W) uint8, or None without stencil.
     info: free-form timings and notes for the results file.
+    debug: optional text sections, title -> text, saying what the backend gave the renderer it
+        drives (for a GL backend: the generated GLSL, the GL state at each draw, the driver's
+        identity). The harness keeps them beside a non-passing example's pictures, the feature
+        page shows them and `conformance replay --dump-gl` prints them; the judge never reads
+        them. Empty: nothing to show (docs/backends.md, "What the driver was given").
     """
     color: np.ndarray
     depth: np.ndarray | None = None
     stencil: np.ndarray | None = None
     info: dict = field(default_factory=dict)
+    debug: dict = field(default_factory=dict)

@@ -6,6 +6,7 @@ file can be traced back to its record.
 """
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -105,3 +106,22 @@ def write_images(out: Path, sub: str, stem: str, expectation, frame, verdict) ->
             _save_png(path, np.ascontiguousarray(rgb[y0:y1, x0:x1]), zoom["scale"])
             paths[f"{kind}_zoom"] = str(path.relative_to(out))
     return paths
+
+
+def debug_sections(frame) -> dict:
+    """A frame's debug sections (Frame.debug) as {title: text}, whatever a plugin put there."""
+    debug = getattr(frame, "debug", None)
+    if not isinstance(debug, dict):
+        return {}
+    return {str(title): str(text) for title, text in debug.items()}
+
+
+def write_debug(out: Path, sub: str, stem: str, sections: dict) -> str:
+    """HASH.debug.json: what the backend gave its driver for one example (ordered sections)."""
+    folder = Path(out) / ARTEFACTS / sub
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / f"{stem}.debug.json"
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(sections, indent=1, ensure_ascii=False) + "\n", encoding="utf-8")
+    tmp.replace(path)
+    return str(path.relative_to(out))

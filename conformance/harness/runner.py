@@ -186,6 +186,9 @@ class Recorder:
                                                 example.verdict))
             h, w = example.expectation.color.shape[:2]
             zoom = artefacts.zoom_box(example.verdict, w, h) if "reference_zoom" in paths else None
+        sections = artefacts.debug_sections(example.frame)
+        if sections and example.status not in ("pass", "unsupported"):
+            paths["debug"] = artefacts.write_debug(self.cfg.out, sub, stem, sections)
         replay = column.replay_command(Path(self.cfg.out) / scene_path)
         record = {
             "feature": feature.id, "backend": column.backend, "driver": column.driver_name,

@@ -1,0 +1,176 @@
+"""What the driver was given, for Frame.debug: the generated GLSL, the GL state at each draw as
+the driver reports it back (glGet*, not what the backend meant to set), the framebuffer's
+attachments and the driver's identity (docs/backends.md, "What the driver was given").
+
+A driver developer reading a failure needs to rule out the suite's own GLSL generator and state
+setup before blaming the driver: with the sources and the queried state the draw can be
+reproduced by hand in any GL program, without this suite. The state is read just before each
+draw call; the uniforms are the float32 values the backend wrote.
+"""
+from __future__ import annotations
+
+import ctypes
+
+import numpy as np
+
+from . import rawgl
+
+# enums of the state read back (values from the GL registry's gl.xml)
+GL_POLYGON_MODE, GL_POLYGON_SMOOTH = 0x0B40, 0x0B41
+GL_CULL_FACE_MODE, GL_FRONT_FACE = 0x0B45, 0x0B46
+GL_DEPTH_RANGE, GL_DEPTH_WRITEMASK, GL_DEPTH_FUNC = 0x0B70, 0x0B72, 0x0B74
+GL_VIEWPORT, GL_COLOR_WRITEMASK = 0x0BA2, 0x0C23
+GL_POLYGON_OFFSET_UNITS, GL_POLYGON_OFFSET_FACTOR = 0x2A00, 0x8038
+GL_SAMPLE_BUFFERS, GL_SAMPLES = 0x80A8, 0x80A9
+GL_PROVOKING_VERTEX = 0x8E4F
+GL_SHADING_LANGUAGE_VERSION = 0x8B8C
+GL_DRAW_FRAMEBUFFER_BINDING = 0x8CA6
+GL_PRIMITIVE_RESTART = 0x8F9D
+GL_CLIP_DISTANCE0 = 0x3000
+GL_COLOR_ATTACHMENT0 = 0x8CE0
+GL_ATTACHMENT_OBJECT_TYPE, GL_ATTACHMENT_OBJECT_NAME = 0x8CD0, 0x8CD1
+GL_ATTACHMENT_COMPONENT_TYPE = 0x8211
+GL_ATTACHMENT_SIZES = (("R", 0x8212), ("G", 0x8213), ("B", 0x8214), ("A", 0x8215), ("D", 0x8216), ("S", 0x8217))
+GL_RENDERBUFFER_WIDTH, GL_RENDERBUFFER_HEIGHT, GL_RENDERBUFFER_INTERNAL_FORMAT = 0x8D42, 0x8D43, 0x8D44
+GL_RENDERBUFFER_SAMPLES = 0x8CAB
+
+NAMES = {
+    0x0200: "GL_NEVER", 0x0201: "GL_LESS", 0x0202: "GL_EQUAL", 0x0203: "GL_LEQUAL", 0x0204: "GL_GREATER",
+    0x0205: "GL_NOTEQUAL", 0x0206: "GL_GEQUAL", 0x0207: "GL_ALWAYS",
+    0x0404: "GL_FRONT", 0x0405: "GL_BACK", 0x0408: "GL_FRONT_AND_BACK", 0x0900: "GL_CW", 0x0901: "GL_CCW",
+    0x8E4D: "GL_FIRST_VERTEX_CONVENTION", 0x8E4E: "GL_LAST_VERTEX_CONVENTION",
+    0x1B00: "GL_POINT", 0x1B01: "GL_LINE", 0x1B02: "GL_FILL",
+    rawgl.GL_LOWER_LEFT: "GL_LOWER_LEFT", rawgl.GL_UPPER_LEFT: "GL_UPPER_LEFT",
+    rawgl.GL_NEGATIVE_ONE_TO_ONE: "GL_NEGATIVE_ONE_TO_ONE", rawgl.GL_ZERO_TO_ONE: "GL_ZERO_TO_ONE",
+    0x8058: "GL_RGBA8", 0x8814: "GL_RGBA32F", rawgl.GL_DEPTH_COMPONENT16: "GL_DEPTH_COMPONENT16",
+    rawgl.GL_DEPTH_COMPONENT24: "GL_DEPTH_COMPONENT24", rawgl.GL_DEPTH_COMPONENT32F: "GL_DEPTH_COMPONENT32F",
+    rawgl.GL_DEPTH24_STENCIL8: "GL_DEPTH24_STENCIL8", rawgl.GL_DEPTH32F_STENCIL8: "GL_DEPTH32F_STENCIL8",
+    rawgl.GL_STENCIL_INDEX8: "GL_STENCIL_INDEX8",
+    0x8C17: "GL_UNSIGNED_NORMALIZED", 0x1406: "GL_FLOAT", 0x1404: "GL_INT", 0x1405: "GL_UNSIGNED_INT",
+    rawgl.GL_RENDERBUFFER: "GL_RENDERBUFFER", 0x1702: "GL_TEXTURE", 0: "GL_NONE",
+}
+
+# capabilities whose glIsEnabled is reported at every draw: the ones that change which samples
+# are covered, what depth is stored or what colour is written
+CAPS = (("GL_DEPTH_TEST", rawgl.GL_DEPTH_TEST), ("GL_CULL_FACE", rawgl.GL_CULL_FACE),
+        ("GL_DEPTH_CLAMP", rawgl.GL_DEPTH_CLAMP), ("GL_STENCIL_TEST", rawgl.GL_STENCIL_TEST),
+        ("GL_BLEND", rawgl.GL_BLEND), ("GL_SCISSOR_TEST", rawgl.GL_SCISSOR_TEST),
+        ("GL_POLYGON_OFFSET_FILL", rawgl.GL_POLYGON_OFFSET_FILL), ("GL_POLYGON_SMOOTH", GL_POLYGON_SMOOTH),
+        ("GL_MULTISAMPLE", rawgl.GL_MULTISAMPLE), ("GL_SAMPLE_ALPHA_TO_COVERAGE", rawgl.GL_SAMPLE_ALPHA_TO_COVERAGE),
+        ("GL_SAMPLE_COVERAGE", rawgl.GL_SAMPLE_COVERAGE), ("GL_DITHER", rawgl.GL_DITHER),
+        ("GL_FRAMEBUFFER_SRGB", rawgl.GL_FRAMEBUFFER_SRGB), ("GL_COLOR_LOGIC_OP", rawgl.GL_COLOR_LOGIC_OP),
+        ("GL_RASTERIZER_DISCARD", rawgl.GL_RASTERIZER_DISCARD), ("GL_PRIMITIVE_RESTART", GL_PRIMITIVE_RESTART),
+        ("GL_CLIP_DISTANCE0", GL_CLIP_DISTANCE0))
+
+
+def name(value: int) -> str:
+    return NAMES.get(int(value), f"{int(value):#06x}")
+
+
+def _booleans(pname: int, count: int) -> list:
+    values = (ctypes.c_ubyte * 4)()
+    rawgl.proc("glGetBooleanv")(pname, values)
+    return [bool(v) for v in values[:count]]
+
+
+def _doubles(pname: int, count: int) -> list:
+    values = (ctypes.c_double * 4)()
+    rawgl.proc("glGetDoublev")(pname, values)
+    return [float(v) for v in values[:count]]
+
+
+def gl_string(pname: int) -> str:
+    value = rawgl.proc("glGetString")(pname)
+    return value.decode(errors="replace") if value else ""
+
+
+def draw_state(clip_control: bool) -> list:
+    """The GL state that decides coverage, depth and colour, as the driver reports it now."""
+    is_enabled = rawgl.proc("glIsEnabled")
+    lines = ["enabled: " + (", ".join(n for n, cap in CAPS if is_enabled(cap)) or "none"),
+             "disabled: " + ", ".join(n for n, cap in CAPS if not is_enabled(cap))]
+    near, far = _doubles(GL_DEPTH_RANGE, 2)
+    lines += [f"glDepthFunc: {name(rawgl.get_integer(GL_DEPTH_FUNC))}",
+              f"glDepthMask: {_booleans(GL_DEPTH_WRITEMASK, 1)[0]}",
+              f"glDepthRange: {near!r} {far!r}"]
+    if clip_control:
+        lines.append(f"glClipControl: {name(rawgl.get_integer(rawgl.GL_CLIP_ORIGIN))} "
+                     f"{name(rawgl.get_integer(rawgl.GL_CLIP_DEPTH_MODE))}")
+    else:
+        lines.append("glClipControl: not used (GL's default GL_LOWER_LEFT, GL_NEGATIVE_ONE_TO_ONE; "
+                     "the vertex shader remaps z' = 2z - w)")
+    lines += [f"glCullFace: {name(rawgl.get_integer(GL_CULL_FACE_MODE))}",
+              f"glFrontFace: {name(rawgl.get_integer(GL_FRONT_FACE))}",
+              f"glProvokingVertex: {name(rawgl.get_integer(GL_PROVOKING_VERTEX))}",
+              f"glPolygonMode: {name(rawgl.get_integer(GL_POLYGON_MODE))}",
+              f"glPolygonOffset: factor {rawgl.get_float(GL_POLYGON_OFFSET_FACTOR)!r} "
+              f"units {rawgl.get_float(GL_POLYGON_OFFSET_UNITS)!r}",
+              f"glViewport: {' '.join(str(v) for v in rawgl.get_integer(GL_VIEWPORT, 4))}",
+              f"glColorMask: {' '.join(str(v) for v in _booleans(GL_COLOR_WRITEMASK, 4))}",
+              f"draw framebuffer {rawgl.get_integer(GL_DRAW_FRAMEBUFFER_BINDING)}, GL_SAMPLE_BUFFERS "
+              f"{rawgl.get_integer(GL_SAMPLE_BUFFERS)}, GL_SAMPLES {rawgl.get_integer(GL_SAMPLES)}"]
+    return lines
+
+
+def framebuffer() -> str:
+    """The bound draw framebuffer's attachments: object, internal format, size, bits per channel."""
+    query = rawgl.proc("glGetFramebufferAttachmentParameteriv")
+    value = ctypes.c_int(0)
+
+    def attachment(point, pname):
+        query(rawgl.GL_FRAMEBUFFER, point, pname, ctypes.byref(value))
+        return value.value
+
+    lines = [f"framebuffer object {rawgl.get_integer(GL_DRAW_FRAMEBUFFER_BINDING)}"]
+    for label, point in (("GL_COLOR_ATTACHMENT0", GL_COLOR_ATTACHMENT0), ("GL_DEPTH_ATTACHMENT", rawgl.GL_DEPTH_ATTACHMENT),
+                         ("GL_STENCIL_ATTACHMENT", rawgl.GL_STENCIL_ATTACHMENT)):
+        kind = attachment(point, GL_ATTACHMENT_OBJECT_TYPE)
+        if kind == 0:
+            lines.append(f"{label}: none")
+            continue
+        obj = attachment(point, GL_ATTACHMENT_OBJECT_NAME)
+        bits = " ".join(f"{c}{attachment(point, p)}" for c, p in GL_ATTACHMENT_SIZES if attachment(point, p))
+        text = f"{label}: {name(kind)} {obj}, bits {bits or '?'}, {name(attachment(point, GL_ATTACHMENT_COMPONENT_TYPE))}"
+        if kind == rawgl.GL_RENDERBUFFER:
+            rawgl.proc("glBindRenderbuffer")(rawgl.GL_RENDERBUFFER, obj)
+            rb = {}
+            for key, pname in (("format", GL_RENDERBUFFER_INTERNAL_FORMAT), ("width", GL_RENDERBUFFER_WIDTH),
+                               ("height", GL_RENDERBUFFER_HEIGHT), ("samples", GL_RENDERBUFFER_SAMPLES)):
+                rawgl.proc("glGetRenderbufferParameteriv")(rawgl.GL_RENDERBUFFER, pname, ctypes.byref(value))
+                rb[key] = value.value
+            rawgl.proc("glBindRenderbuffer")(rawgl.GL_RENDERBUFFER, 0)
+            text += f", {name(rb['format'])} {rb['width']}x{rb['height']}, {rb['samples']} samples"
+        lines.append(text)
+    return "\n".join(lines)
+
+
+def uniform_text(value) -> str:
+    """A uniform as the float32 values written, in the order GLSL receives them."""
+    if isinstance(value, bytes):
+        array = np.frombuffer(value, dtype=np.float32)
+    else:
+        array = np.asarray(value, dtype=np.float32).ravel()
+    return " ".join(repr(float(v)) for v in array)
+
+
+class Dump:
+    """The debug sections of one scene, filled as the backend draws it."""
+
+    def __init__(self, driver: list):
+        self.sections: dict = {"driver": "\n".join(driver)}
+        self._programs: dict = {}       # (vertex, fragment) -> program number in this dump
+        self._draws = 0
+
+    def framebuffer(self, text: str):
+        self.sections["framebuffer"] = text
+
+    def draw(self, pass_index: int, sources: tuple, call: str, state: list, uniforms: dict):
+        number = self._programs.get(sources)
+        if number is None:
+            number = self._programs[sources] = len(self._programs)
+            self.sections[f"program {number}: vertex shader"] = sources[0]
+            self.sections[f"program {number}: fragment shader"] = sources[1]
+        lines = [f"pass {pass_index}, program {number}: {call}", *state, "uniforms (float32 as written):"]
+        lines += [f"  {k} = {v}" for k, v in uniforms.items()]
+        self.sections[f"draw {self._draws}: GL state"] = "\n".join(lines)
+        self._draws += 1
