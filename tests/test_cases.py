@@ -174,3 +174,26 @@ def test_cases_of_an_older_folder_are_derived_from_phases(planted_run, tmp_path)
     old = schema.summarize(records, schema.read_run(planted_run))
     assert old["cases"] == load_summary(planted_run)["cases"]
     assert json.dumps(old["rows"], sort_keys=True) == json.dumps(load_summary(planted_run)["rows"], sort_keys=True)
+
+
+def test_only_search_cases_with_no_examples_is_a_usage_error(tmp_path, capsys):
+    assert run_cli("run", "--cases", "depth.test/search", "--examples", 0, "--out", tmp_path / "o") == 2
+    assert "--examples 0 generates none" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
+
+
+def test_every_feature_row_is_the_worst_of_its_cases(tmp_path):
+    """On the reports' synthetic folder (every status, directed and generated failures)."""
+    from tests.test_reports import make_results
+    out = make_results(tmp_path / "run")
+    summary = schema.summarize(schema.read_records(out), schema.read_run(out))
+    for row in summary["rows"]:
+        mine = [c["status"] for c in summary["cases"]
+                if (c["feature"], c["backend"], c["driver"]) == (row["feature"], row["backend"], row["driver"])]
+        assert mine and row["status"] == schema.worst(mine), row["feature"]
+
+
+def test_the_table_names_the_unexpected_cases(planted_run, capsys):
+    assert run_cli("report", planted_run) == 1
+    out = capsys.readouterr().out
+    assert "unexpected cases: shared_diagonal_through_pixel_centres, search" in out

@@ -227,7 +227,10 @@ def cmd_run(args) -> int:
     patterns = None
     if args.cases is not None:
         patterns = _case_patterns(args.cases)
+        from conformance.results.cases import SEARCH
         chosen = _select_cases(feats, patterns, args.size)
+        if args.examples == 0 and all(names == {SEARCH} for names in chosen.values()):
+            raise UsageError(f"--cases {args.cases}: selects only search cases, and --examples 0 generates none")
         feats = [f for f in feats if f.id in chosen]
     drivers = _drivers(args.driver)
     _columns(classes, drivers)

@@ -402,6 +402,10 @@ def _unexpected_details(summary: dict) -> list:
         lines.append(f"{r['feature']} on {r['backend']}/{r['driver']}: {r['status']} ({counts})")
         if r.get("actual_status") and r.get("expectation_reason"):
             lines += wrap(f"expected {r.get('expected')}", r["expectation_reason"])
+        failing = [c["name"] for c in summary.get("cases", []) if (c["feature"], c["backend"], c["driver"]) ==
+                   (r["feature"], r["backend"], r["driver"]) and c["status"] in schema.UNEXPECTED]
+        if failing:
+            lines += wrap("unexpected cases", ", ".join(failing))
         label = "minimal scene" if r.get("minimal_scene") else "worst example"
         if r.get("reason"):
             lines += wrap(label, r["reason"])
