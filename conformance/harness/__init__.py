@@ -1,11 +1,12 @@
 """The harness: everything that runs the suite, on top of every other layer (docs/architecture.md).
 
-    cli.py            the `conformance` command (run, replay, report, compare, merge, list, backends)
+    cli.py            the `conformance` command (run, replay, report, compare, merge, baseline, list, backends)
     runner.py         `conformance run`: features × backend columns, recorded as it goes
     worker.py         the crash boundary: each backend renders in its own process
     search.py         directed cases, then hypothesis search and shrinking
+    cases.py          which cases a run runs (`--cases`), and `conformance list --cases`
     evaluate.py       one example end to end: backend, reference, judge
-    artefacts.py      scene files and pictures of the examples
+    artefacts.py      scene files, pictures and the backend's debug sections of the examples
     merge.py          `conformance merge`: shard folders joined into one
     backends_info.py  `conformance backends`: what each backend and driver says about itself
     pytest_plugin.py  the same runs as pytest tests (entry point `pytest11: conformance`)
