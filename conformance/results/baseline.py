@@ -34,9 +34,9 @@ def case_entries(cases, start: int = 0) -> list:
             continue
         feature, name = split(case["case"])
         reason = " ".join(str(case.get("reason") or case["status"]).split())
-        entries.append(ex.Expectation(feature=f"{ex._literal_pattern(feature)}/{ex._literal_pattern(name)}",
-                                      status="fail", backend=ex._literal_pattern(case["backend"]),
-                                      driver=ex._literal_pattern(case["driver"]),
+        entries.append(ex.Expectation(feature=f"{ex.literal_pattern(feature)}/{ex.literal_pattern(name)}",
+                                      status="fail", backend=ex.literal_pattern(case["backend"]),
+                                      driver=ex.literal_pattern(case["driver"]),
                                       reason=f"baseline: {reason}", index=start + len(entries)))
     return entries
 
@@ -46,12 +46,12 @@ def stale(rows, cases, old: ex.Expectations) -> set:
     out = set()
     for row in rows:
         entry = old.match(row["feature"], row["backend"], row["driver"])
-        if entry is not None and ex.map_status(ex._raw_status(row), entry.status) == "unexpected-pass":
+        if entry is not None and ex.map_status(ex.raw_status(row), entry.status) == "unexpected-pass":
             out.add(entry.index)
     for case in cases:
         entry = old.match_case(case["case"], case["backend"], case["driver"])
         if entry is not None and entry.case_level and \
-                ex.map_status(ex._raw_status(case), entry.status) == "unexpected-pass":
+                ex.map_status(ex.raw_status(case), entry.status) == "unexpected-pass":
             out.add(entry.index)
     return out
 

@@ -158,7 +158,8 @@ def load(path) -> Expectations:
     return parse(text, str(path))
 
 
-def _raw_status(row: dict) -> str:
+def raw_status(row: dict) -> str:
+    """A row's recorded status, whatever an expectations file reported it as."""
     return row.get("actual_status", row["status"])
 
 
@@ -189,7 +190,7 @@ def apply(rows, expectations: Expectations) -> list:
     out = []
     for row in rows:
         new = dict(row)
-        raw = _raw_status(row)
+        raw = raw_status(row)
         entry = expectations.match(row["feature"], row["backend"], row["driver"]) if expectations else None
         new.pop("actual_status", None)
         new.pop("expected", None)
@@ -217,7 +218,7 @@ def _map_case(row: dict, entry) -> dict:
     failures are mapped: that entry expects the *feature* to fail, not every one of its cases, so a
     passing case stays a pass (unless no case of the feature fails: apply_with_cases)."""
     new = {k: v for k, v in row.items() if k not in ("actual_status", "expected", "expectation_reason")}
-    raw = _raw_status(row)
+    raw = raw_status(row)
     new["status"] = raw
     if entry is None:
         return new
@@ -287,7 +288,7 @@ def _toml_string(text: str) -> str:
     return json.dumps(str(text), ensure_ascii=False).replace("\x7f", "\\u007f")
 
 
-def _literal_pattern(text: str) -> str:
+def literal_pattern(text: str) -> str:
     """A shell pattern matching exactly ``text`` ([, * and ? made literal)."""
     return "".join(f"[{c}]" if c in "[*?" else c for c in text)
 
@@ -300,13 +301,13 @@ def baseline_entries(rows) -> list:
     """
     entries = []
     for row in rows:
-        raw = _raw_status(row)
+        raw = raw_status(row)
         if raw not in FAILING:
             continue
         reason = " ".join(str(row.get("reason") or raw).split())
-        entries.append(Expectation(feature=_literal_pattern(row["feature"]), status="fail",
-                                   backend=_literal_pattern(row["backend"]),
-                                   driver=_literal_pattern(row["driver"]),
+        entries.append(Expectation(feature=literal_pattern(row["feature"]), status="fail",
+                                   backend=literal_pattern(row["backend"]),
+                                   driver=literal_pattern(row["driver"]),
                                    reason=f"baseline: {reason}", index=len(entries)))
     return entries
 
