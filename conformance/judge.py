@@ -190,6 +190,9 @@ class Policy:
         pixel beyond the relaxed tier fails. None: it forgives any pixel.
     check_bias: record the per-channel signed-error sums (bias_sums) that the cell's bias
         verdict (bias_verdict) adds up; only where colour is checked.
+    color_extra_steps: colour tolerance added in both tiers, in steps of the target's colour
+        format (Expectation.color_step; nothing for a float format): 0.5 accepts either of the two
+        nearest stored values, as OpenGL's conversion to fixed point does (profile `gl`).
     reasons: why this policy, in a sentence, for docs and reports.
     """
     check_color: bool = True
@@ -204,11 +207,12 @@ class Policy:
     depth_relaxed_bad_fraction: float = RELAXED_BAD_FRACTION
     steep_sensitivity: float | None = None
     check_bias: bool = True
+    color_extra_steps: float = 0.0
     reasons: str = ""
 
     def __post_init__(self):
         for name in ("color_strict_extra", "color_relaxed_extra", "depth_strict_extra",
-                     "depth_relaxed_extra"):
+                     "depth_relaxed_extra", "color_extra_steps"):
             if not getattr(self, name) >= 0:
                 raise ValueError(f"Policy.{name} must be >= 0")
         if self.color_relaxed_extra < self.color_strict_extra:
@@ -297,6 +301,8 @@ def judge(expectation: Expectation, frame: Frame, policy: Policy | None = None) 
 
     cands = _candidates(expectation.color_candidates, ideal, (h, w, 4), "color_candidates")
     tol = _tolerance(expectation.color_tolerance, (h, w, 4))
+    if policy.color_extra_steps and expectation.color_step is not None:
+        tol = tol + policy.color_extra_steps * expectation.color_step
     ambiguous = (np.zeros((h, w), bool) if expectation.ambiguous is None
                  else np.broadcast_to(np.asarray(expectation.ambiguous, bool), (h, w)))
 

@@ -36,6 +36,24 @@ VARIANT = np.array([0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 2], dtype=np.int32)   # lighti
 UNION = BETA != 0                  # coverage of these: any of the moved samples of 0–8
 N_CANDIDATES = OFFSETS.shape[0]
 
+# How candidates decide a sample exactly on an edge (render's `ties`). "top-left": every candidate
+# follows the spec's top-left rule. "any" (what OpenGL allows: a fill convention is not mandated,
+# only that exactly one of two triangles sharing the edge produces the sample): candidates 1–8 give
+# the tie to the side their offset leans into, the top-left rule breaking a perpendicular lean —
+# eight consistent conventions, so both owners of every shared-edge sample are candidates, and a
+# silhouette edge's samples may be covered or not.
+TIE_RULES = ("top-left", "any")
+
+
+def tie_directions(ties: str) -> np.ndarray:
+    """(K, 2) lean of each candidate's tie convention; all zero is the top-left rule."""
+    if ties not in TIE_RULES:
+        raise ValueError(f"ties must be one of {TIE_RULES}, got {ties!r}")
+    dirs = np.zeros_like(OFFSETS)
+    if ties == "any":
+        dirs[1:9] = OFFSETS[1:9]
+    return dirs
+
 
 def color_tolerance(color: np.ndarray, sensitivity: np.ndarray, fmt: str, precision: Precision):
     return (quantize.color_half_step(color, fmt)

@@ -161,6 +161,10 @@ def _fold_window(env, t, setup, xs, ys, state):
         # lies to the edge's right (a > 0: a left edge) or the edge is horizontal with the
         # interior below (a = 0, b > 0).
         tie = (a > 0) | ((a == 0) & (b > 0))
+        # candidate k may give a tie to the side its tie direction leans into (render's `ties`):
+        # a consistent convention per candidate, so each still covers a shared edge's samples once
+        lean = a * env["tie_dirs"][:, 0] + b * env["tie_dirs"][:, 1]              # (K,)
+        tie = ((lean > 0) | ((lean == 0) & tie))[:, None, None]
         inside = inside & ((e > 0) | (tie & (e == 0)))
     # the z-fighting candidates draw wherever some moved sample is covered (the union): an
     # edge shared by a front and a back face at a silhouette ties in depth exactly there

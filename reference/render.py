@@ -39,8 +39,12 @@ def _tiles(total: int, size: int):
     return [(o, size) for o in range(0, total, size)]
 
 
-def render(scene: Scene, precision: Precision | None = None) -> Expectation:
+def render(scene: Scene, precision: Precision | None = None, ties: str = "top-left") -> Expectation:
+    """The reference's answer for `scene` under the declared `precision`. `ties` says how a sample
+    exactly on an edge may be decided (ambiguity.TIE_RULES): by the spec's top-left rule, or
+    ("any") by any consistent convention, as OpenGL allows."""
     precision = precision or Precision()
+    tie_dirs = ambiguity.tie_directions(ties)
     t0 = time.perf_counter()
     target = scene.target
     k = target.supersample
@@ -58,7 +62,7 @@ def render(scene: Scene, precision: Precision | None = None) -> Expectation:
     env = {
         "k": np.float64(k),
         "offsets": ambiguity.OFFSETS, "beta": ambiguity.BETA, "variant": ambiguity.VARIANT,
-        "union": ambiguity.UNION,
+        "union": ambiguity.UNION, "tie_dirs": tie_dirs,
         "clear_color": np.asarray(target.clear_color, dtype=np.float64),
         "clear_depth": np.float64(target.clear_depth), "clear_dq": np.float64(clear_dq),
         "depth_code": np.int32(code), "depth_mode": np.int32(target.depth_mode == "w"),
@@ -127,7 +131,7 @@ def render(scene: Scene, precision: Precision | None = None) -> Expectation:
         "triangles": int(np.count_nonzero(table["valid"])),
         "rows": int(table["valid"].shape[0]),
         "bucket": size, "tiles": len(tiles), "tile_shape": [th, tw],
-        "candidates": Kc, "delta_px": snap.delta,
+        "candidates": Kc, "delta_px": snap.delta, "ties": ties,
         "exact_triangles": int(np.count_nonzero(table["valid"] & (table["delta"] == 0))),
         "time_s": t_end - t0, "setup_s": t_setup - t0, "raster_s": t_raster - t_setup,
     }

@@ -14,9 +14,10 @@ from __future__ import annotations
 
 import fnmatch
 import importlib
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Callable
 
+from conformance import profiles
 from conformance.judge import Policy
 
 
@@ -31,6 +32,8 @@ class Feature:
         on fewer pixels is not an example (it tests little); the harness renders the reference
         first and rejects it (judge.drawn_pixels), so strategies never estimate coverage
         themselves. Directed cases are never rejected: some pin "nothing is drawn".
+    profile_policies: {profile name: Policy} for a profile whose policy of this feature is not the
+        one the profile derives from `policy` (conformance.profiles; `policy` is `exact`'s).
     """
     id: str
     family: str
@@ -40,6 +43,13 @@ class Feature:
     directed: Callable
     strategy: Callable
     min_drawn_pixels: int = 0
+    profile_policies: dict = field(default_factory=dict, hash=False, compare=False)
+
+    def policy_for(self, profile: str) -> Policy:
+        """How this feature is judged under a profile (conformance.profiles)."""
+        if profile in self.profile_policies:
+            return self.profile_policies[profile]
+        return profiles.get(profile).derive(self.policy)
 
 
 class UnknownFeature(LookupError):

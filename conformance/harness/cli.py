@@ -90,6 +90,10 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--expectations", default=None, help="TOML baseline of known failures (docs/expectations.md)")
     run.add_argument("--write-expectations", default=None, metavar="FILE",
                      help="write this run's failures as a starting baseline")
+    run.add_argument("--profile", default="exact", metavar="P[,P…]",
+                     help="judging profiles, evaluated on the same renders: exact (the spec's pipeline, "
+                     "default), gl (only what OpenGL mandates); the first is the primary verdict that "
+                     "statuses, exit code and expectations use")
 
     merge = sub.add_parser("merge", help="join shard folders into one results folder and report")
     merge.add_argument("dirs", nargs="+")
@@ -111,6 +115,8 @@ def build_parser() -> argparse.ArgumentParser:
     replay.add_argument("--driver", default=None, help="default: the scene's recorded driver (else auto)")
     replay.add_argument("--feature", default=None, help="policy to judge by (default: the scene's meta.feature)")
     replay.add_argument("--out", default=None, help="write reference/output/diff PNGs here")
+    replay.add_argument("--profile", default="exact", metavar="P[,P…]",
+                        help="judging profiles (exact, gl); the first gives the exit code")
 
     sub.add_parser("list", help="the feature catalogue with § sections and backend support")
     backends = sub.add_parser("backends", help="backends with driver identity and precision")
@@ -189,6 +195,14 @@ def _features(spec: str):
         raise UsageError(str(exc)) from None
 
 
+def _profiles(spec):
+    from conformance import profiles
+    try:
+        return profiles.parse(spec)
+    except profiles.UnknownProfile as exc:
+        raise UsageError(str(exc)) from None
+
+
 def _expectations(path):
     if path is None:
         return None
@@ -208,6 +222,7 @@ def cmd_run(args) -> int:
         return _resume(Path(args.resume), exp, args)
     classes = _backend_classes(args.backend)
     feats = _features(args.features)
+    judging = _profiles(args.profile)
     drivers = _drivers(args.driver)
     _columns(classes, drivers)
     out = _fresh_out(Path(args.out), args.overwrite)
@@ -215,7 +230,8 @@ def cmd_run(args) -> int:
                            examples=args.examples, seed=args.seed, size=args.size, timeout_s=args.timeout,
                            memory_limit_mb=args.memory_limit, shrink=not args.no_shrink,
                            progress=not args.quiet, expectations=exp, retries=args.retries,
-                           shard=args.shard, skip_unavailable=args.skip_unavailable, argv=sys.argv[1:])
+                           shard=args.shard, skip_unavailable=args.skip_unavailable, profiles=judging,
+                           argv=sys.argv[1:])
     return _report_run(runner.run(cfg, classes), out, args)
 
 
@@ -234,7 +250,8 @@ def _resume(out: Path, exp, args) -> int:
                            size=config["size"], timeout_s=config["timeout_s"],
                            memory_limit_mb=config["memory_limit_mb"], shrink=config["shrink"],
                            progress=not args.quiet, expectations=exp, retries=config["retries"],
-                           shard=tuple(config["shard"]), skip_unavailable=skip, argv=sys.argv[1:])
+                           shard=tuple(config["shard"]), skip_unavailable=skip,
+                           profiles=_profiles(",".join(config.get("profiles", ["exact"]))), argv=sys.argv[1:])
     return _report_run(runner.run(cfg, classes, resume=True), out, args)
 
 
@@ -331,6 +348,7 @@ def cmd_replay(args) -> int:
         raise UsageError(str(exc)) from None
     if args.feature and recorded_feature and args.feature != recorded_feature:
         note += f"; judged as {feature.id} (recorded: {recorded_feature})"
+    judging = [(p, feature.policy_for(p)) for p in _profiles(args.profile)]
     if args.out:
         _writable_folder(Path(args.out), "--out")
     print(note)
@@ -341,7 +359,7 @@ def cmd_replay(args) -> int:
         print(f"conformance: backend {column.spec} unavailable: {exc}", file=sys.stderr)
         return EXIT_UNEXPECTED
     try:
-        example = Evaluator(worker, feature.policy, ReferenceCache())(scene)
+        example = Evaluator(worker, judging[0][1], ReferenceCache(), judging=judging)(scene)
     finally:
         worker.close()
     recorded = scene.meta.get("status")
@@ -349,6 +367,8 @@ def cmd_replay(args) -> int:
           + (f" (recorded: {recorded})" if recorded else ""))
     if example.reason:
         print(f"  {example.reason}")
+    for name, verdict in list(example.profiles.items())[1:]:
+        print(f"  profile {name}: {verdict['status']}" + (f" ({verdict['reason']})" if verdict["status"] != "pass" else ""))
     if example.traceback:
         print("  " + example.traceback.replace("\n", "\n  "))
     if "bias_pixels" in example.metrics:       # the bias verdict is a cell's; here, this scene's part

@@ -9,8 +9,9 @@ import time
 import traceback
 from dataclasses import dataclass, field
 
+from conformance import profiles
 from conformance.contract.precision import Precision
-from conformance.judge import drawn_pixels, judge, score
+from conformance.judge import drawn_pixels, score
 
 FAILING = ("fail", "timeout", "crash", "error")
 
@@ -25,6 +26,9 @@ class Example:
     score: float = 0.0
     timings: dict = field(default_factory=dict)
     traceback: str = ""           # where a backend (or the reference) raised, for the record
+    # {profile: {"status", "reason", "metrics"}} for every profile judged, the primary one (whose
+    # verdict the fields above hold) first; empty when nothing was judged (crash, unsupported, …)
+    profiles: dict = field(default_factory=dict)
     expectation: object = None
     frame: object = None
     verdict: object = None
@@ -35,40 +39,49 @@ class Example:
 
 
 class ReferenceCache:
-    """Expectations by (scene hash, declared precision): backends with equal precision share one."""
+    """Expectations by (scene hash, precision, tie rule): backends with equal precision share one."""
 
     def __init__(self, limit: int = 256):
         self._items: dict = {}
         self.limit = limit
 
-    def get(self, scene, precision: Precision):
+    def get(self, scene, precision: Precision, ties: str = "top-left"):
         from reference import render
-        key = (scene.content_hash(), precision)
+        key = (scene.content_hash(), precision, ties)
         if key not in self._items:
             if len(self._items) >= self.limit:
                 self._items.pop(next(iter(self._items)))
-            self._items[key] = render(scene, precision)
+            self._items[key] = render(scene, precision, ties=ties)
         return self._items[key]
 
 
 class Evaluator:
-    """Judges scenes for one backend column under one feature's policy."""
+    """Judges scenes for one backend column under one feature's policy, per profile.
 
-    def __init__(self, worker, policy, references: ReferenceCache, retries: int = 0):
+    judging: ((profile name, Policy), …), the primary profile first; every profile judges the same
+    backend frame (one render), each against the reference's answer under that profile. The
+    primary one's verdict is the example's status, metrics, score and pictures. Default: `exact`
+    with `policy`.
+    """
+
+    def __init__(self, worker, policy, references: ReferenceCache, retries: int = 0, judging=None):
         self.worker = worker
-        self.policy = policy
+        self.judging = tuple((profiles.get(name), p) for name, p in (judging or (("exact", policy),)))
+        self.policy = self.judging[0][1]
         self.references = references
         self.retries = retries
         self.precision = Precision.from_dict(worker.hello.precision)
         self._spent = ("", 0.0)     # (scene hash, seconds spent on its reference so far)
 
-    def expectation(self, scene):
-        """The reference's answer for `scene` under this column's declared precision, from the
-        shared cache; the seconds it took are reported with the scene's example."""
+    def expectation(self, scene, profile=None):
+        """The reference's answer for `scene` under this column's declared precision (as the
+        profile, default the primary one, widens it), from the shared cache; the seconds it took
+        are reported with the scene's example."""
+        profile = profile or self.judging[0][0]
         key = scene.content_hash()
         t0 = time.perf_counter()
         try:
-            return self.references.get(scene, self.precision)
+            return self.references.get(scene, profile.precision(self.precision), profile.ties)
         finally:
             before = self._spent[1] if self._spent[0] == key else 0.0
             self._spent = (key, before + time.perf_counter() - t0)
@@ -93,6 +106,8 @@ class Evaluator:
                 example.reason = (f"flake: {example.status} then {again.status} on retry {attempt}; "
                                   f"first: {example.reason}")
                 example.status = "flake"
+                for verdict in example.profiles.values():
+                    verdict.update(status="flake", reason=example.reason)
                 break
         return example
 
@@ -118,13 +133,23 @@ class Evaluator:
         except Exception as exc:  # noqa: BLE001 - the harness's own failure is a status, not a crash
             return Example(scene, "error", reason=f"reference failed: {type(exc).__name__}: {exc}",
                            timings=timings, traceback=traceback.format_exc(limit=-8))
-        timings["reference_s"] = round(self._spent[1], 6)
         t0 = time.perf_counter()
-        verdict = judge(expectation, outcome.frame, self.policy)
+        (profile, policy), others = self.judging[0], self.judging[1:]
+        verdict = profiles.judge_as(profile, expectation, outcome.frame, policy, scene.meta)
+        verdicts = {profile.name: {"status": verdict.status, "reason": verdict.reason}}
+        for other, other_policy in others:
+            try:
+                other_expectation = self.expectation(scene, other)
+            except Exception as exc:  # noqa: BLE001 - the harness's own failure is a status
+                verdicts[other.name] = {"status": "error", "reason": f"reference failed: {type(exc).__name__}: {exc}"}
+                continue
+            v = profiles.judge_as(other, other_expectation, outcome.frame, other_policy, scene.meta)
+            verdicts[other.name] = {"status": v.status, "reason": v.reason, "metrics": dict(v.metrics)}
+        timings["reference_s"] = round(self._spent[1], 6)
         timings["judge_s"] = round(time.perf_counter() - t0, 6)
         return Example(scene, verdict.status, reason=verdict.reason, metrics=dict(verdict.metrics),
-                       score=float(score(verdict)), timings=timings, expectation=expectation,
-                       frame=outcome.frame, verdict=verdict)
+                       score=float(score(verdict)), timings=timings, profiles=verdicts,
+                       expectation=expectation, frame=outcome.frame, verdict=verdict)
 
 
 def _traceback(detail: str) -> str:

@@ -45,6 +45,7 @@ class RunConfig:
     retries: int = 0
     shard: tuple = (1, 1)
     skip_unavailable: bool = False      # a column that cannot start is a skip, not a red run
+    profiles: tuple = ("exact",)        # judging profiles (conformance.profiles), the primary first
     argv: list = field(default_factory=list)
 
     def to_dict(self) -> dict:
@@ -53,7 +54,7 @@ class RunConfig:
                 "features": [f.id for f in self.features], "examples": self.examples, "seed": self.seed,
                 "size": self.size, "timeout_s": self.timeout_s, "memory_limit_mb": self.memory_limit_mb,
                 "shrink": self.shrink, "retries": self.retries, "shard": list(self.shard),
-                "skip_unavailable": self.skip_unavailable}
+                "skip_unavailable": self.skip_unavailable, "profiles": list(self.profiles)}
 
 
 @dataclass
@@ -192,6 +193,8 @@ class Recorder:
             "triangles": scene.triangle_count(), "metrics": example.metrics,
             "artefacts": paths, "replay": replay, "timings": example.timings, "time": _now(),
             "cell": self.cell,
+            "profiles": example.profiles or {p: {"status": example.status, "reason": example.reason}
+                                             for p in self.cfg.profiles},
         }
         if zoom:
             record["zoom"] = zoom
@@ -268,7 +271,7 @@ def run(cfg: RunConfig, backend_classes: dict, resume: bool = False) -> dict:
         "examples": cfg.examples, "size": cfg.size, "timeout_s": cfg.timeout_s,
         "features": [f.id for f in cfg.features], "host": socket.gethostname(),
         "platform": platform.platform(), "versions": versions(), "config": cfg.to_dict(),
-        "shard": list(cfg.shard),
+        "shard": list(cfg.shard), "profiles": list(cfg.profiles),
     })
     known = {(c["spec"], c["requested_driver"]): c for c in run_info.get("columns", [])}
     run_info["columns"] = [_column_info(c, known.get((c.spec, c.driver))) for c in columns]
@@ -338,7 +341,8 @@ def _run_cell(cfg: RunConfig, feature, column: Column, recorder: Recorder, refer
             record(Example(scene, "unsupported", reason=f"{column.backend} does not declare {feature.id}"),
                    "directed", name)
         return
-    evaluate = Evaluator(column.worker, feature.policy, references, retries=cfg.retries)
+    judging = [(p, feature.policy_for(p)) for p in cfg.profiles]
+    evaluate = Evaluator(column.worker, judging[0][1], references, retries=cfg.retries, judging=judging)
     run_directed(feature, cfg.size, evaluate, record)
     if cfg.examples > 0:
         database = Path(cfg.out) / "hypothesis" / feature.id / f"{column.backend}-{column.driver_name}"

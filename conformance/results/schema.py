@@ -250,7 +250,36 @@ def summarize_row(records: list) -> dict:
         "worst_ssim_example": _example_ref(lowest_ssim, "ssim"),
         "most_ambiguous_example": _example_ref(most_ambiguous, "ambiguous_fraction"),
         "high_ambiguity_examples": sum(1 for r in records if high_ambiguity(r)),
+        "profiles": profile_verdicts(records) if any("profiles" in r for r in records) else {},
     }
+
+
+PROFILE_FIELDS = ("status", "counts", "reason", "minimal_scene", "minimal_triangles", "replay")
+
+
+def profile_verdicts(records: list) -> dict:
+    """{profile: the row's verdict under it} from each record's `profiles` (every profile judged
+    the same examples): status, counts, reason, minimal scene and the bias verdict's status, as
+    summarize_row gives them for the records seen through that profile. Raw verdicts: an
+    expectations file maps only the row's primary `status`. {} for records without profiles."""
+    names = list(dict.fromkeys(n for r in records for n in (r.get("profiles") or {})))
+    out = {}
+    for name in names:
+        seen = []
+        for r in records:
+            entry = (r.get("profiles") or {}).get(name)
+            if entry is None:
+                break                   # a record without this profile: no verdict under it
+            view = {k: v for k, v in r.items() if k != "profiles"}
+            view.update(status=entry["status"], reason=entry.get("reason", ""))
+            if "metrics" in entry:
+                view["metrics"] = entry["metrics"]
+            seen.append(view)
+        else:
+            row = summarize_row(seen)
+            out[name] = {k: row[k] for k in PROFILE_FIELDS}
+            out[name]["bias"] = (row["bias"] or {}).get("status")
+    return out
 
 
 def _number(record: dict, name: str):
