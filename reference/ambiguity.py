@@ -37,21 +37,30 @@ UNION = BETA != 0                  # coverage of these: any of the moved samples
 N_CANDIDATES = OFFSETS.shape[0]
 
 # How candidates decide a sample exactly on an edge (render's `ties`). "top-left": every candidate
-# follows the spec's top-left rule. "any" (what OpenGL allows: a fill convention is not mandated,
-# only that exactly one of two triangles sharing the edge produces the sample): candidates 1–8 give
-# the tie to the side their offset leans into, the top-left rule breaking a perpendicular lean —
-# eight consistent conventions, so both owners of every shared-edge sample are candidates, and a
-# silhouette edge's samples may be covered or not.
+# follows the spec's top-left rule. "any" (what OpenGL allows: no fill convention is mandated, only
+# that exactly one of two triangles sharing the edge produces the sample): candidates 1–8 follow
+# the eight axis-ordered conventions (piglit's triangle-rasterization list: top-left, left-top,
+# top-right, …): a tie goes to the triangle whose interior lies on the primary side of the edge,
+# the secondary side deciding an edge parallel to it. Each is consistent, so each candidate still
+# covers a shared edge's samples exactly once, both owners of every such sample are candidates,
+# and a silhouette edge's samples may be covered or not. Each is paired with the candidate whose
+# sample move (OFFSETS) it suits: a diagonal move with the convention leaning the same way, an axis
+# move with one whose primary side is across it, so that at a vertex on the grid of a triangle that
+# snapping may move (its sample moved onto one of the vertex's edges) either triangle of the
+# corner can own the sample.
 TIE_RULES = ("top-left", "any")
+TOP_LEFT = ((1.0, 0.0), (0.0, 1.0))   # interior to the right (a left edge), else below (a top edge)
+CONVENTIONS = (((0, -1), (-1, 0)), ((-1, 0), (0, -1)), ((1, 0), (0, -1)), ((0, 1), (-1, 0)),
+               ((0, -1), (1, 0)), ((-1, 0), (0, 1)), ((1, 0), (0, 1)), ((0, 1), (1, 0)))   # candidates 1–8
 
 
 def tie_directions(ties: str) -> np.ndarray:
-    """(K, 2) lean of each candidate's tie convention; all zero is the top-left rule."""
+    """(K, 2, 2): per candidate, the primary and the secondary side its ties go to."""
     if ties not in TIE_RULES:
         raise ValueError(f"ties must be one of {TIE_RULES}, got {ties!r}")
-    dirs = np.zeros_like(OFFSETS)
+    dirs = np.tile(np.asarray(TOP_LEFT, np.float64), (N_CANDIDATES, 1, 1))
     if ties == "any":
-        dirs[1:9] = OFFSETS[1:9]
+        dirs[1:9] = np.asarray(CONVENTIONS, np.float64)
     return dirs
 
 

@@ -160,11 +160,14 @@ def _fold_window(env, t, setup, xs, ys, state):
         # top-left rule in window space (y down): a sample on edge i counts if the interior
         # lies to the edge's right (a > 0: a left edge) or the edge is horizontal with the
         # interior below (a = 0, b > 0).
-        tie = (a > 0) | ((a == 0) & (b > 0))
-        # candidate k may give a tie to the side its tie direction leans into (render's `ties`):
-        # a consistent convention per candidate, so each still covers a shared edge's samples once
-        lean = a * env["tie_dirs"][:, 0] + b * env["tie_dirs"][:, 1]              # (K,)
-        tie = ((lean > 0) | ((lean == 0) & tie))[:, None, None]
+        # a sample on edge i counts if the interior lies on the candidate's primary side of the
+        # edge, or on its secondary side for an edge parallel to the primary (ambiguity.TIE_RULES);
+        # the spec's top-left rule in window space (y down): the interior to the right (a > 0, a
+        # left edge), or the edge horizontal with the interior below (a = 0, b > 0)
+        td = env["tie_dirs"]                                                   # (K, 2, 2)
+        lean = a * td[:, 0, 0] + b * td[:, 0, 1]
+        lean2 = a * td[:, 1, 0] + b * td[:, 1, 1]
+        tie = ((lean > 0) | ((lean == 0) & (lean2 > 0)))[:, None, None]
         inside = inside & ((e > 0) | (tie & (e == 0)))
     # the z-fighting candidates draw wherever some moved sample is covered (the union): an
     # edge shared by a front and a back face at a silhouette ties in depth exactly there

@@ -80,6 +80,11 @@ def _check_supported(obj, path):
             raise Unsupported(f"{path}.{f.name}: not implemented by the numba backend")
 
 
+# how a sample exactly on an edge is decided (kernels.assemble's `fill`); all but the first are
+# planted bugs, and "cracks" and "double-hits" also violate OpenGL (shared edges drawn not once)
+FILL_RULES = ("top-left", "bottom-right", "cracks", "double-hits")
+
+
 class NumbaBackend:
     """The numba software rasterizer (see the module docstring).
 
@@ -96,8 +101,10 @@ class NumbaBackend:
                  phong_renormalize: bool = True, color_rounding: str = "nearest",
                  normal_matrix: str = "inverse-transpose", depth_interpolation: str = "window",
                  coverage_epsilon: float = 0.0, specular_gate: bool = True,
-                 specular_color: str = "light", warm_up: bool = True, **options):
-        _choose("fill_rule", fill_rule, ("top-left", "bottom-right"))
+                 specular_color: str = "light", provoking_vertex: str = "last", warm_up: bool = True,
+                 **options):
+        _choose("fill_rule", fill_rule, FILL_RULES)
+        _choose("provoking_vertex", provoking_vertex, ("last", "first"))
         _choose("interpolation", interpolation, ("perspective", "affine"))
         _choose("color_rounding", color_rounding, ("nearest", "truncate"))
         _choose("normal_matrix", normal_matrix, ("inverse-transpose", "modelview"))
@@ -105,7 +112,8 @@ class NumbaBackend:
         _choose("specular_color", specular_color, ("light", "material"))
         if not 0.0 <= coverage_epsilon < 1.0:
             raise ValueError(f"coverage_epsilon {coverage_epsilon!r} is not in [0, 1) pixels")
-        self._fill = 0 if fill_rule == "top-left" else 1
+        self._fill = FILL_RULES.index(fill_rule)
+        self._provoking = 1 if provoking_vertex == "first" else 0
         self._affine = 1 if interpolation == "affine" else 0
         self._truncate = 1 if color_rounding == "truncate" else 0
         self._modelview_normals = normal_matrix == "modelview"
@@ -317,7 +325,7 @@ class NumbaBackend:
             K.vertex_stage(pos, nrm, col, wv, proj, nmat, mat, lights, shading, clip, var, self._spec_mode)
         seq = np.ascontiguousarray(mesh.sequence(), dtype=np.int64)
         return K.assemble(seq, TOPOLOGIES.index(mesh.topology), clip, var, ws, hs,
-                          CULL_MODES.index(d.state.cull), self._fill, self._grow)
+                          CULL_MODES.index(d.state.cull), self._fill, self._grow, self._provoking)
 
     @staticmethod
     def _read_back(tg, color, depth, color8, depth_kind, k) -> Frame:

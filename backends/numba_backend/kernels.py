@@ -218,11 +218,12 @@ def outcode(clip, v):
 
 
 @njit(cache=True)
-def assemble(seq, topology, clip, var, ws, hs, cull, fill, grow):
+def assemble(seq, topology, clip, var, ws, hs, cull, fill, grow, provoking):
     """Primitive assembly, exact homogeneous clipping, viewport, 8-bit snapping and setup.
 
     `grow` (pixels, 0 when correct) is a planted bug: samples up to that far outside an edge
-    count as inside.
+    count as inside. So are `fill` other than 0 (1: the bottom-right rule; 2: no sample on an edge
+    is covered, cracks; 3: every one is, double hits) and `provoking` 1 (the first vertex).
 
     Returns per output triangle (T of them): edge coefficients A, B, C (int64, T×3) with
     E_j(x, y) = A_j·x + B_j·y + C_j in fixed point (edge j is opposite vertex j, E_j > 0
@@ -430,8 +431,10 @@ def assemble(seq, topology, clip, var, ws, hs, cull, fill, grow):
                 top_left = dy < 0 or (dy == 0 and dx > 0)
                 if fill == 0:
                     eth[out, e] = 0 if top_left else 1
-                else:
+                elif fill == 1:
                     eth[out, e] = 1 if top_left else 0
+                else:
+                    eth[out, e] = 1 if fill == 2 else 0
                 if grow > 0.0:              # E / |edge| is the distance in subpixel units
                     eth[out, e] = -np.int64(grow * SUBPIXEL * math.sqrt(np.float64(dx * dx + dy * dy)))
                 vk = vs[e]
@@ -445,7 +448,7 @@ def assemble(seq, topology, clip, var, ws, hs, cull, fill, grow):
             bbox[out, 2] = j0
             bbox[out, 3] = j1
             for q in range(4):
-                tflat[out, q] = var[c, q]   # provoking vertex: the last one
+                tflat[out, q] = var[a if provoking else c, q]   # provoking vertex: the last one
             tsrc[out] = t
             out += 1
     return (ea[:out], eb[:out], ec[:out], eth[:out], area[:out], bbox[:out],

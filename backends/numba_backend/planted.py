@@ -15,6 +15,33 @@ class BottomRightFill(NumbaBackend):
         super().__init__(fill_rule="bottom-right", **options)
 
 
+class EdgeCracks(NumbaBackend):
+    """No sample exactly on an edge is covered: a crack along every shared edge through pixel centres
+    (violates OpenGL: exactly one of the two triangles must produce such a sample)."""
+    name = "planted-edge-cracks"
+
+    def __init__(self, **options):
+        super().__init__(fill_rule="cracks", **options)
+
+
+class EdgeDoubleHits(NumbaBackend):
+    """Every sample exactly on an edge is covered: both triangles of a shared edge draw it
+    (violates OpenGL: exactly one of them must)."""
+    name = "planted-edge-double-hits"
+
+    def __init__(self, **options):
+        super().__init__(fill_rule="double-hits", **options)
+
+
+class FirstProvokingVertex(NumbaBackend):
+    """Flat shading takes the first vertex of each triangle instead of the last (OpenGL's default
+    provoking vertex, GL_LAST_VERTEX_CONVENTION)."""
+    name = "planted-first-provoking-vertex"
+
+    def __init__(self, **options):
+        super().__init__(provoking_vertex="first", **options)
+
+
 class AffineInterpolation(NumbaBackend):
     """Attributes interpolated linearly in screen space instead of perspective-correctly."""
     name = "planted-affine-interpolation"
@@ -95,8 +122,8 @@ class SpecularTimesMaterial(NumbaBackend):
         super().__init__(specular_color="material", **options)
 
 
-PLANTED = (BottomRightFill, AffineInterpolation, TransposedMatrices, DepthFuncOffByOne,
-           NoPhongRenormalize, TruncatedColor, ModelViewNormals, PerspectiveDepth, CoverageEpsilon,
+PLANTED = (BottomRightFill, EdgeCracks, EdgeDoubleHits, FirstProvokingVertex, AffineInterpolation,
+           TransposedMatrices, DepthFuncOffByOne, NoPhongRenormalize, TruncatedColor, ModelViewNormals, PerspectiveDepth, CoverageEpsilon,
            UngatedSpecular, SpecularTimesMaterial)
 
 __all__ = [cls.__name__ for cls in PLANTED] + ["PLANTED"]

@@ -8,6 +8,7 @@ from hypothesis import strategies as st
 
 from conformance.contract import geometry as g
 from conformance.features import build as b
+from conformance.profiles import ORDER_SWAP
 from conformance.features.strategies import colors, floats, ring
 
 
@@ -84,7 +85,43 @@ def coverage_directed(size):
             tiny.append(([(x + 0.55, y + 0.05), (x + 0.95, y + 0.1), (x + 0.7, y + 0.45)], b.palette(k)))  # holds none
     add("subpixel_triangles", tiny)
     add("long_thin_sliver", [([(1.2, 2.0), (s - 1.3, s / 2 + 0.5), (s - 1.0, s / 2 + 1.6)], b.CYAN)])
+    if s >= 32:
+        out.append(("shared_edges_in_both_orders", _order_swap_scene(s)))
     return out
+
+
+def _order_swap_scene(size):
+    """Triangles sharing edges through pixel centres (diagonal, vertical, horizontal, a fan around a
+    centre, a lattice), each its own colour, in the left half; the right half holds the same
+    triangles translated by half the width (GL's rasterization is invariant under integer
+    translation) and drawn in the reverse order, depth test off. A sample covered exactly once
+    shows its one owner in both halves; drawn twice, the later triangle of each order (they
+    differ); drawn by neither, the clear colour. The `gl` profile checks the halves agree
+    (conformance.profiles.ORDER_SWAP); `exact` holds every sample to its top-left owner anyway."""
+    half = size // 2
+    k = half // 16                                  # designed on a 16 × 32 grid of pixel centres
+    at = lambda u, v: (u * k + 0.5, v * k + 0.5)
+    groups = [
+        [[(1, 1), (1, 7), (7, 7)], [(1, 1), (7, 7), (7, 1)]],                       # diagonal
+        [[(8, 4), (11, 7), (11, 1)], [(11, 1), (11, 7), (15, 4)]],                  # vertical
+        [[(1, 12), (7, 12), (4, 9)], [(1, 12), (4, 15), (7, 12)]],                  # horizontal
+        [[(11, 12), r0, r1] for r0, r1 in zip(((14, 12), (11, 15), (8, 12), (11, 9)),
+                                             ((11, 15), (8, 12), (11, 9), (14, 12)))],   # fan
+    ]
+    lattice = []
+    for j in range(3):
+        for i in range(3):
+            x0, y0 = 1 + 4 * i, 17 + 4 * j
+            x1, y1 = x0 + 4, y0 + 4
+            if (i + j) % 2:
+                lattice += [[(x0, y0), (x0, y1), (x1, y0)], [(x1, y0), (x0, y1), (x1, y1)]]
+            else:
+                lattice += [[(x0, y0), (x0, y1), (x1, y1)], [(x0, y0), (x1, y1), (x1, y0)]]
+    tris = [([at(u, v) for u, v in t], b.palette(n)) for n, t in enumerate([t for grp in groups for t in grp] + lattice)]
+    swapped = [([(x + half, y) for x, y in pts], c) for pts, c in reversed(tris)]
+    name = "shared_edges_in_both_orders"
+    return b.make_scene(size, [_tri_list_draw(size, tris + swapped)],
+                        meta=dict(b.meta("raster.coverage", name), **{ORDER_SWAP: half}))
 
 
 @st.composite
