@@ -163,6 +163,8 @@ def _cell(res: Results, pages: dict, key: tuple, from_dir: str = "") -> dict:
     title = f"{key[0]} on {key[1]}/{key[2]}: {st.LABELS.get(row['status'], row['status'])}"
     if row.get("actual_status"):
         title += f" (actually {row['actual_status']})"
+    if st.verdict_line(row):
+        title += f" ({st.verdict_line(row)})"
     if row.get("reason"):
         title += f" — {row['reason']}"
     high = row.get("high_ambiguity_examples") or 0
@@ -171,7 +173,7 @@ def _cell(res: Results, pages: dict, key: tuple, from_dir: str = "") -> dict:
                   f"{pct(_ambiguous_high(res))} of their pixels ambiguous; most: {pct(worst.get('ambiguous_fraction'))})")
     return {"status": row["status"], "href": href(pages[key], from_dir) if key in pages else None,
             "examples": row.get("examples"), "ssim": worst.get("ssim"), "bad_pixels": worst.get("bad_pixels"),
-            "high_ambiguity": high, "title": title}
+            "high_ambiguity": high, "title": title, "profiles": st.profile_verdicts(row)}
 
 
 def _ambiguous_high(res: Results) -> float:
@@ -364,6 +366,7 @@ def build_feature_page(res: Results, key: tuple, meta: dict, plot_rel, anchors: 
             "ambiguity": ambiguity, "mask_legend": pictures.mask_legend(), "heat_scale": pictures.HEAT_SCALE,
             "heat_gradient": "linear-gradient(to right, " + ", ".join(pictures.heat_legend()) + ")",
             "meta": meta, "row": row, "status": row["status"], "actual_status": row.get("actual_status"),
+            "profiles": [dict(row["profiles"][name], name=name) for name, _ in st.profile_verdicts(row)],
             "policy_rows": policy_rows, "policy_reasons": (policy or {}).get("reasons") or "",
             "examples": examples, "minimal": minimal, "worst": worst, "counts": sorted(
                 (row.get("counts") or {}).items(), key=lambda kv: -st.severity(kv[0])),

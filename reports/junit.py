@@ -8,6 +8,10 @@
             reason, metrics, replay command, minimal scene, feature page
           </failure>
 
+A row judged under several profiles (--profile exact,gl) gets <properties> on its testcase,
+`profile.NAME` = that profile's verdict, and its reason starts "[exact fail · gl pass]"; the
+testcase's outcome is the primary (first) profile's.
+
 Mapping (docs/reports.md): fail, timeout, crash, unexpected-pass → <failure> (type = the status);
 error (the harness failed) → <error>; unsupported, skip → <skipped>; pass, warn, flake and
 expected-fail pass, the last three with a <system-out> note saying what was recorded.
@@ -20,6 +24,7 @@ from pathlib import Path
 
 from reports.html import _row_replay, feature_page_name
 from reports.load import load_results
+from reports.statuses import profile_verdicts, verdict_line
 
 FAILURE = ("fail", "timeout", "crash", "unexpected-pass")
 ERROR = ("error",)
@@ -92,8 +97,14 @@ def build_junit(res) -> ET.Element:
             case = ET.SubElement(suite, "testcase", classname=cname, name=fid, time=f"{seconds:.3f}")
             counts["tests"] += 1
             counts["time"] += seconds
+            if profile_verdicts(row):      # judged under several profiles: each one's verdict
+                props_case = ET.SubElement(case, "properties")
+                for name, verdict in profile_verdicts(row):
+                    ET.SubElement(props_case, "property", name=f"profile.{name}", value=clean(verdict))
             status = row["status"]
             reason = clean(row.get("reason") or "")
+            if verdict_line(row):
+                reason = clean(f"[{verdict_line(row)}] ") + reason
             replay = _row_replay(res, key)
             metrics = metric_summary(row)
             page = feature_page_name(*key)

@@ -78,3 +78,16 @@ def conformance(statuses) -> tuple:
     judged = [s for s in statuses if s not in NOT_JUDGED]
     ok = [s for s in judged if s in CONFORMING]
     return len(ok), len(judged), (len(ok) / len(judged) if judged else None)
+
+
+def profile_verdicts(row: dict) -> list:
+    """[(profile, status), …] of a summary row judged under several profiles (summary rows'
+    `profiles`, conformance.results.schema.profile_verdicts), in the run's order, the primary first;
+    [] for a row judged under one profile only, where the status says it all."""
+    verdicts = [(name, v.get("status", "error")) for name, v in (row.get("profiles") or {}).items()]
+    return verdicts if len(verdicts) > 1 else []
+
+
+def verdict_line(row: dict) -> str:
+    """'exact fail · gl pass': a row's verdict under each profile, or '' under one profile."""
+    return " · ".join(f"{name} {LABELS.get(status, status)}" for name, status in profile_verdicts(row))

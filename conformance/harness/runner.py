@@ -359,6 +359,9 @@ def format_table(summary: dict) -> str:
     """What a run prints at the end: the per-feature table, what its columns count, then every
     unexpected row in full (why, its minimal scene, the command that replays it)."""
     header = ("feature", "backend/driver", "status", "examples", "worst ssim", "worst bad px", "ambiguous")
+    several = any(len(r.get("profiles") or {}) > 1 for r in summary["rows"])
+    if several:
+        header += ("per profile",)
     rows = []
     for r in summary["rows"]:
         w = r.get("worst", {})
@@ -367,13 +370,17 @@ def format_table(summary: dict) -> str:
                      f"{w['ssim']:.4f}" if "ssim" in w else "-",
                      str(int(w["bad_pixels"])) if "bad_pixels" in w else "-",
                      (f"{100 * w['ambiguous_fraction']:.0f}%" + (f" ◐{high}" if high else ""))
-                     if "ambiguous_fraction" in w else "-"))
+                     if "ambiguous_fraction" in w else "-")
+                    + ((" · ".join(f"{p} {v['status']}" for p, v in (r.get("profiles") or {}).items()),)
+                       if several else ()))
     widths = [max(len(x[i]) for x in rows + [header]) for i in range(len(header))]
     lines = ["  ".join(h.ljust(wd) for h, wd in zip(header, widths)).rstrip(),
              "  ".join("-" * wd for wd in widths)]
     lines += ["  ".join(c.ljust(wd) for c, wd in zip(row, widths)).rstrip() for row in rows]
     details = _unexpected_details(summary)
     lines.append("examples = the feature's directed cases + generated scenes (+ the shrunk one on a failure)")
+    if several:
+        lines.append("per profile = the verdict under each --profile on the same renders; status is the first one's")
     lines.append("worst ssim, worst bad px = the row's worst example"
                  + ("; below: each unexpected row's minimal scene" if details else ""))
     if any(r.get("high_ambiguity_examples") for r in summary["rows"]):
