@@ -58,6 +58,8 @@ def test_same_seed_same_scenes(numba_run, tmp_path):
     (["run", "--backend", "nosuch"], "unknown backend 'nosuch'"),
     (["run", "--backend", "no.such.module:Thing"], "cannot import 'no.such.module'"),
     (["run", "--examples", "-3"], "must be >= 0"),
+    (["run", "--profile", "exact,vulkan"], "--profile: unknown profile 'vulkan' (profiles: exact, gl)"),
+    (["run", "--profile", ","], "--profile: empty profile list"),
     (["replay", "/nonexistent/scene.json"], "/nonexistent/scene.json: cannot read"),
 ])
 def test_bad_usage_is_one_line_exit_2(argv, message, capsys, tmp_path):
