@@ -158,10 +158,12 @@ def test_departures_gl_allows_pass_gl_and_fail_exact(departures):
     truncated = rows[("mesh.triangles", "planted-truncated-color")]
     assert truncated["status"] == "fail" and truncated["profiles"]["exact"]["bias"] == "fail"
     assert truncated["profiles"]["gl"]["bias"] is None          # gl has no bias verdict
-    double = rows[("raster.coverage", "planted-edge-double-hits")]["profiles"]["gl"]
-    assert double["minimal_scene"] and "exactly once" in double["reason"]
     # one render per example: every record carries both verdicts, judged on it
     records = [json.loads(line) for line in (out / "results.jsonl").read_text().splitlines()]
+    swapped = next(r for r in records if r["backend"] == "planted-edge-double-hits"
+                   and r["name"] == "shared_edges_in_both_orders")
+    assert swapped["profiles"]["gl"]["status"] == "fail"
+    assert swapped["profiles"]["gl"]["reason"].startswith("exactly once:")
     assert all(set(r["profiles"]) == {"exact", "gl"} for r in records)
     assert json.loads((out / "run.json").read_text())["profiles"] == ["exact", "gl"]
 

@@ -329,6 +329,9 @@ def summarize(records: list, run_info: dict, expectations=None) -> dict:
     for r in records:
         groups.setdefault(row_key(r), []).append(r)
     rows = sorted((summarize_row(rs) for rs in groups.values()), key=_row_order(run_info))
+    order = {name: i for i, name in enumerate(run_info.get("profiles") or ())}
+    for row in rows:        # records store profiles with sorted keys: the run's order, primary first
+        row["profiles"] = dict(sorted(row["profiles"].items(), key=lambda kv: order.get(kv[0], len(order))))
     if expectations is not None:
         from conformance.results.expectations import apply
         rows = apply(rows, expectations)
