@@ -189,3 +189,15 @@ def test_first_profile_is_the_primary_verdict(tmp_path):
     row = load_summary(out)["rows"][0]
     assert row["status"] == "pass" and list(row["profiles"]) == ["gl", "exact"]
     assert row["profiles"]["exact"]["status"] == "fail"
+
+
+def test_replay_judges_under_every_profile(departures, capsys):
+    _, out = departures
+    row = next(r for r in load_summary(out)["rows"]
+               if r["feature"] == "raster.coverage" and r["backend"] == "planted-bottom-right")
+    capsys.readouterr()
+    assert run_cli("replay", out / row["minimal_scene"], "--profile", "exact,gl") == 1
+    printed = capsys.readouterr().out
+    assert ": fail" in printed and "profile gl: pass" in printed
+    assert run_cli("replay", out / row["minimal_scene"], "--profile", "gl") == 0
+    assert run_cli("replay", out / row["minimal_scene"], "--profile", "opengl") == 2
