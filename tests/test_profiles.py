@@ -166,6 +166,10 @@ def test_departures_gl_allows_pass_gl_and_fail_exact(departures):
     assert swapped["profiles"]["gl"]["reason"].startswith("exactly once:")
     assert all(set(r["profiles"]) == {"exact", "gl"} for r in records)
     assert json.loads((out / "run.json").read_text())["profiles"] == ["exact", "gl"]
+    from conformance.harness.runner import format_table
+    table = format_table(summary)
+    assert "numba/numba: 2/2 features conform (100%); per profile exact 2/2, gl 2/2" in table
+    assert "exact fail · gl pass" in table
 
 
 def test_reports_show_both_verdicts(departures):

@@ -388,8 +388,22 @@ def format_table(summary: dict) -> str:
                      f"{100 * summary.get('ambiguous_high', schema.AMBIGUOUS_HIGH):.0f}%, which tested little")
     for col, t in summary["totals"].items():
         pct = f"{100 * t['conformance']:.0f}%" if t["conformance"] is not None else "n/a"
-        lines.append(f"{col}: {t['passed']}/{t['judged']} features conform ({pct})")
+        lines.append(f"{col}: {t['passed']}/{t['judged']} features conform ({pct})"
+                     + (f"; per profile {_profile_totals(summary, col)}" if several else ""))
     return "\n".join(lines + details)
+
+
+def _profile_totals(summary: dict, column: str) -> str:
+    """'exact 15/17, gl 16/17': a column's conforming rows under each profile (raw verdicts)."""
+    counts: dict = {}
+    for r in summary["rows"]:
+        if f"{r['backend']}/{r['driver']}" != column:
+            continue
+        for name, verdict in (r.get("profiles") or {}).items():
+            ok, judged = counts.get(name, (0, 0))
+            judged_now = verdict["status"] not in schema.NEUTRAL
+            counts[name] = (ok + (judged_now and verdict["status"] in schema.CONFORMING), judged + judged_now)
+    return ", ".join(f"{name} {ok}/{judged}" for name, (ok, judged) in counts.items())
 
 
 def _unexpected_details(summary: dict) -> list:
