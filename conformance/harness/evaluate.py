@@ -133,7 +133,7 @@ class Evaluator:
         except Exception as exc:  # noqa: BLE001 - the harness's own failure is a status, not a crash
             return Example(scene, "error", reason=f"reference failed: {type(exc).__name__}: {exc}",
                            timings=timings, traceback=traceback.format_exc(limit=-8))
-        t0 = time.perf_counter()
+        t0, spent = time.perf_counter(), self._spent[1]
         (profile, policy), others = self.judging[0], self.judging[1:]
         verdict = profiles.judge_as(profile, expectation, outcome.frame, policy, scene.meta)
         verdicts = {profile.name: {"status": verdict.status, "reason": verdict.reason}}
@@ -146,7 +146,8 @@ class Evaluator:
             v = profiles.judge_as(other, other_expectation, outcome.frame, other_policy, scene.meta)
             verdicts[other.name] = {"status": v.status, "reason": v.reason, "metrics": dict(v.metrics)}
         timings["reference_s"] = round(self._spent[1], 6)
-        timings["judge_s"] = round(time.perf_counter() - t0, 6)
+        # the other profiles' reference renders are the reference's time, not the judge's
+        timings["judge_s"] = round(time.perf_counter() - t0 - (self._spent[1] - spent), 6)
         return Example(scene, verdict.status, reason=verdict.reason, metrics=dict(verdict.metrics),
                        score=float(score(verdict)), timings=timings, profiles=verdicts,
                        expectation=expectation, frame=outcome.frame, verdict=verdict)
