@@ -132,6 +132,11 @@ def _tuple_of(path, value, kind):
 
 IDENTITY = tuple(tuple(float(i == j) for j in range(4)) for i in range(4))
 
+# The fragment family's state (fog, alpha test, blending, stencil, accumulation), imported
+# here, after the field checks it uses, so that either module may be imported first.
+from .fragment import Accum, AlphaTest, Blend, Fog, Stencil  # noqa: E402
+from . import fragment as _fragment  # noqa: E402
+
 
 # ---------------------------------------------------------------- the contract
 
@@ -153,6 +158,7 @@ class Target:
     clear_color: Any = (0.0, 0.0, 0.0, 1.0)
     clear_depth: float = 1.0
     clear_stencil: int = 0
+    accum_buffer: bool = False
 
     def _validate(self, path):
         s = object.__setattr__
@@ -183,6 +189,7 @@ class Target:
             raise SceneError(f"{path}.clear_color", "components must lie in [0, 1]")
         s(self, "clear_depth", _float(f"{path}.clear_depth", self.clear_depth, 0.0, 1.0))
         s(self, "clear_stencil", _int(f"{path}.clear_stencil", self.clear_stencil, 0, 255))
+        s(self, "accum_buffer", _bool(f"{path}.accum_buffer", self.accum_buffer))
 
 
 @dataclass(frozen=True, eq=False)
@@ -296,17 +303,23 @@ class Mesh:
 
 @dataclass(frozen=True, eq=False)
 class RenderState:
-    """Per-draw fixed-function state (core: depth test and culling)."""
+    """Per-draw fixed-function state: depth test and culling; fog, alpha test, blending and
+    stencil (contract/fragment.py), all off by default."""
     depth_test: bool = True
     depth_func: str = "less"
     depth_write: bool = True
     cull: str = "none"
+    fog: Fog = field(default_factory=Fog)
+    alpha: AlphaTest = field(default_factory=AlphaTest)
+    blend: Blend = field(default_factory=Blend)
+    stencil: Stencil = field(default_factory=Stencil)
 
     def _validate(self, path):
         object.__setattr__(self, "depth_test", _bool(f"{path}.depth_test", self.depth_test))
         _choice(f"{path}.depth_func", self.depth_func, DEPTH_FUNCS)
         object.__setattr__(self, "depth_write", _bool(f"{path}.depth_write", self.depth_write))
         _choice(f"{path}.cull", self.cull, CULL_MODES)
+        _fragment.validate_state(self, path)
 
 
 @dataclass(frozen=True, eq=False)
@@ -337,12 +350,14 @@ class Draw:
 
 @dataclass(frozen=True, eq=False)
 class Pass:
-    """A camera, its lights and its draws in submission order; `clear` lists buffers reset first."""
+    """A camera, its lights and its draws in submission order; `clear` lists buffers reset first,
+    `accum` the accumulation-buffer ops run after the draws."""
     view: Any = IDENTITY
     projection: Any = IDENTITY
     lights: tuple = ()
     draws: tuple = ()
     clear: tuple = CLEARABLE
+    accum: tuple = ()
 
     def _validate(self, path):
         object.__setattr__(self, "view", _array(f"{path}.view", self.view, shape=(4, 4)))
@@ -359,6 +374,7 @@ class Pass:
         for i, name in enumerate(clear):
             _choice(f"{path}.clear[{i}]", name, CLEARABLE)
         object.__setattr__(self, "clear", clear)
+        object.__setattr__(self, "accum", _fragment.validate_accum(self.accum, f"{path}.accum"))
 
 
 @dataclass(frozen=True, eq=False)
@@ -405,6 +421,7 @@ class Scene:
             p._validate(f"passes[{i}]")
             for j, d in enumerate(p.draws):
                 self._check_node_path(f"passes[{i}].draws[{j}].node", d.node, names)
+        _fragment.check_buffers(self.target, self.passes)
         if not isinstance(self.meta, dict):
             raise SceneError("meta", "expected an object")
 
@@ -510,6 +527,8 @@ _NESTED = {  # field name -> (dataclass, is a list)
     "target": (Target, False), "passes": (Pass, True), "nodes": (Node, True),
     "lights": (Light, True), "draws": (Draw, True), "mesh": (Mesh, False),
     "material": (Material, False), "state": (RenderState, False),
+    "fog": (Fog, False), "alpha": (AlphaTest, False), "blend": (Blend, False),
+    "stencil": (Stencil, False), "accum": (Accum, True),
 }
 
 
