@@ -23,7 +23,9 @@ import jax.numpy as jnp
 from jax import lax
 
 from . import jaxconfig  # noqa: F401  (x64 and the compilation cache, before any tracing)
-from . import lighting, quantize
+from conformance.contract.fragment import MAX_ACCUM_OPS
+
+from . import fragment_ops, lighting, quantize
 
 _TRACES = [0]
 CLIP_SLACK = 1e-12     # float64 noise allowed at the near/far planes (the clip is inclusive)
@@ -139,6 +141,9 @@ def _window_shading(env, t, X, Y, ox, oy, V, attrs, z):
         lambda: jnp.broadcast_to(variants(attrs[2])[:, :, None, None], (3, 4) + att.shape[1:]),
         lambda: _shade_phong(att, t),
     ])
+    # fog by the eye distance |z_view| of the sample (P interpolated perspective-correctly)
+    col = lax.cond(t["fogm"] > 0, lambda: fragment_ops.fog(col, jnp.abs(att[9]), t["fogm"], t["fogp"]),
+                   lambda: col)
     return col, _window_depth(env, lz, lw, X, Y, ox, oy)[1]
 
 
@@ -146,7 +151,10 @@ def _fold_window(env, t, setup, xs, ys, state):
     """Fold one triangle into one window of samples (xs (ww,), ys (wh,)) of every candidate.
 
     state = (colour (4,K,wh,ww), depth as stored (K,wh,ww), the geometry id that stored it
-             (K,wh,ww), colour sensitivity (4,K,wh,ww), depth sensitivity (K,wh,ww)).
+             (K,wh,ww), colour sensitivity (4,K,wh,ww), depth sensitivity (K,wh,ww),
+             stencil (K,wh,ww), accumulator and its sensitivity (4,K,wh,ww)).
+
+    Fragment order: alpha test → stencil test → depth test → blend (fog is part of the shading).
     """
     abc, lz, lw = setup
     off = env["offsets"] * t["delta"]                  # (K, 2) sample moves of the candidates
@@ -171,7 +179,7 @@ def _fold_window(env, t, setup, xs, ys, state):
     frag = inside & (zn >= -mclip) & (zn <= 1.0 + mclip)              # 0 ≤ z ≤ w (w > 0 by coverage)
 
     def draw(state):
-        color, dq, gid, sens_c, sens_d = state
+        color, dq, gid, sens_c, sens_d, sten, acc, sens_a = state
         # values and forward-mode derivatives along the tangent directions at once
         shading = partial(_window_shading, env, t, X, Y, ox, oy)
         primals = (t["V"], t["attrs"], t["z"])
@@ -189,12 +197,28 @@ def _fold_window(env, t, setup, xs, ys, state):
         # the declared depth error, plus how far snapping and rounding may move either depth
         beta = jnp.where(gid == t["gid"], 0.0, env["beta"][:, None, None])
         margin = env["depth_ulps"] * step + sdepth + sens_d
-        ok = _depth_pass(t["func"], dq_in - dq, beta * margin, beta)
-        ok = frag & (~t["test"] | ok)
+        bk = env["beta"][:, None, None]
+        # alpha test against the reference value; candidates 9 and 10 decide it with the margin
+        # of an 8-bit rounding of either side (in favour of, against the fragment)
+        live = frag & fragment_ops.compare(t["atf"], col[3] - t["atr"], bk * (env["alpha_margin"] + scol[3]), bk)
+        s_ok = ~t["st"] | fragment_ops.compare(t["sf"], ((t["sref"] & t["srm"]) - (sten & t["srm"])) * 1.0, 0.0, 0.0)
+        z_ok = ~t["test"] | _depth_pass(t["func"], dq_in - dq, beta * margin, beta)
+        ok = live & s_ok & z_ok
+        op = jnp.where(~s_ok, t["sops"][0], jnp.where(~z_ok, t["sops"][1], t["sops"][2]))
+        new_s = fragment_ops.stencil_op(op, sten, t["sref"])
+        sten = jnp.where(live & t["st"], (sten & (255 - t["swm"])) | (new_s & t["swm"]), sten)
         wr = ok & t["write"]
-        return (jnp.where(ok[None], col, color), jnp.where(wr, dq_in, dq),
-                jnp.where(wr, t["gid"], gid), jnp.where(ok[None], scol, sens_c),
-                jnp.where(wr, sdepth, sens_d))
+
+        def blended():
+            D = fragment_ops.stored(color, env["rgba8"])
+            out, ws, wd = fragment_ops.blend(col, D, t["bf"], t["beq"], t["bcol"])
+            sD = sens_c + env["color_step"] * fragment_ops.near_rounding(color, sens_c + env["shade_err"], env["rgba8"])
+            return out, ws * scol + wd * sD
+
+        out, sout = lax.cond(t["blend"], blended, lambda: (col, scol))
+        return (jnp.where(ok[None], out, color), jnp.where(wr, dq_in, dq),
+                jnp.where(wr, t["gid"], gid), jnp.where(ok[None], sout, sens_c),
+                jnp.where(wr, sdepth, sens_d), sten, acc, sens_a)
 
     return lax.cond(jnp.any(frag), draw, lambda s: s, state)
 
@@ -223,13 +247,22 @@ def _step(env, xs, ys, win, carry, t):
     th, tw = ys.shape[0], xs.shape[0]
 
     def clear(state):
-        color, dq, gid, sens_c, sens_d = state
-        cc, cd = t["clear_c"], t["clear_d"]
+        color, dq, gid, sens_c, sens_d, sten, acc, sens_a = state
+        cc, cd, cs = t["clear_c"], t["clear_d"], t["clear_s"]
         c = env["clear_color"]
         return (jnp.where(cc, c[:, None, None, None], color), jnp.where(cd, env["clear_dq"], dq),
-                jnp.where(cd, -1, gid), jnp.where(cc, 0.0, sens_c), jnp.where(cd, 0.0, sens_d))
+                jnp.where(cd, -1, gid), jnp.where(cc, 0.0, sens_c), jnp.where(cd, 0.0, sens_d),
+                jnp.where(cs, env["clear_stencil"], sten), acc, sens_a)
 
-    carry = lax.cond(t["clear_c"] | t["clear_d"], clear, lambda s: s, carry)
+    def accumulate(state):
+        color, dq, gid, sens_c, sens_d, sten, acc, sens_a = state
+        for m in range(MAX_ACCUM_OPS):
+            color, sens_c, acc, sens_a = fragment_ops.accum(t["acc_op"][m], t["acc_val"][m], color, sens_c,
+                                                            acc, sens_a, env["rgba8"], env["color_step"])
+        return color, dq, gid, sens_c, sens_d, sten, acc, sens_a
+
+    carry = lax.cond(t["clear_c"] | t["clear_d"] | t["clear_s"], clear, lambda s: s, carry)
+    carry = lax.cond(jnp.any(t["acc_op"] > 0), accumulate, lambda s: s, carry)
     setup = _edge_setup(t)
 
     # sample index range of the bounding box: x = (x0 + i + ½)/k  ⇒  i = x·k − ½ − x0
@@ -288,7 +321,7 @@ def tile_program(tri, env, th, tw):
     (4,K,th,tw), depth as stored (K,th,tw), and the sensitivities (4,th,tw) and (th,tw): the
     sum over the tangent directions of |derivative| of the unquantised colour and depth of
     the fragment each candidate kept, the largest over the candidates (a backend may match any
-    candidate, and each moves with the snap as the ideal does).
+    candidate, and each moves with the snap as the ideal does); and the ideal's stencil (th,tw).
     """
     _TRACES[0] += 1
     xs, ys = _samples(env, th, tw)
@@ -297,6 +330,8 @@ def tile_program(tri, env, th, tw):
     clear = env["clear_color"]
     init = (jnp.broadcast_to(clear[:, None, None, None], (4, K, th, tw)),
             jnp.full((K, th, tw), env["clear_dq"]), jnp.full((K, th, tw), -1, dtype=jnp.int32),
-            jnp.zeros((4, K, th, tw)), jnp.zeros((K, th, tw)))
-    (color, dq, _, sens_c, sens_d), _ = lax.scan(partial(_step, env, xs, ys, win), init, tri)
-    return color, dq, jnp.max(sens_c, axis=1), jnp.max(sens_d, axis=0)
+            jnp.zeros((4, K, th, tw)), jnp.zeros((K, th, tw)),
+            jnp.full((K, th, tw), env["clear_stencil"], dtype=jnp.int32),
+            jnp.zeros((4, K, th, tw)), jnp.zeros((4, K, th, tw)))
+    (color, dq, _, sens_c, sens_d, sten, _, _), _ = lax.scan(partial(_step, env, xs, ys, win), init, tri)
+    return color, dq, jnp.max(sens_c, axis=1), jnp.max(sens_d, axis=0), sten[0]

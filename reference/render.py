@@ -69,6 +69,13 @@ def render(scene: Scene, precision: Precision | None = None) -> Expectation:
                                       8.0 * 2.0 ** -precision.vertex_mantissa_bits)),
         "sens_delta": np.float64(snap.delta),
         "eps": np.float64(2.0 ** -precision.vertex_mantissa_bits),
+        # fragment operations (fragment_ops): what the colour buffer stores, the declared
+        # shading error, the alpha test's rounding margin (one step of the declared colour bits)
+        "rgba8": np.bool_(target.color_format == "rgba8"),
+        "color_step": np.float64(quantize.color_step(target.color_format) or 0.0),
+        "shade_err": np.float64(precision.shading_ulps / 2.0 ** precision.color_bits),
+        "alpha_margin": np.float64(1.0 / 2.0 ** precision.color_bits),
+        "clear_stencil": np.int32(target.clear_stencil),
     }
 
     th, tw = _tile_side(Hs), _tile_side(Ws)
@@ -83,7 +90,8 @@ def render(scene: Scene, precision: Precision | None = None) -> Expectation:
         lo_y, hi_y = (y0 + 0.5) / k, (y0 + th - 0.5) / k
         hit = ((box[:, 0] - pad <= hi_x) & (box[:, 1] + pad >= lo_x)
                & (box[:, 2] - pad <= hi_y) & (box[:, 3] + pad >= lo_y) & table["valid"])
-        keep.append(np.flatnonzero(hit | table["clear_c"] | table["clear_d"]))
+        keep.append(np.flatnonzero(hit | table["clear_c"] | table["clear_d"] | table["clear_s"]
+                                   | np.any(table["acc_op"] > 0, axis=1)))
     size = bucket(max(len(i) for i in keep))
 
     Kc = ambiguity.N_CANDIDATES
@@ -91,10 +99,12 @@ def render(scene: Scene, precision: Precision | None = None) -> Expectation:
     depth_s = np.empty((Kc, Hs + th, Ws + tw))
     sens_cs = np.empty((1, Hs + th, Ws + tw, 4))
     sens_ds = np.empty((1, Hs + th, Ws + tw))
+    stencil_s = np.empty((Hs + th, Ws + tw), dtype=np.uint8)
     for (y0, x0), index in zip(tiles, keep):
         rows = pad_rows(table, index, size)
         out = raster.tile_program(rows, dict(env, x0=np.float64(x0), y0=np.float64(y0)), th=th, tw=tw)
-        c, d, sc, sd = (np.asarray(o) for o in out)
+        c, d, sc, sd, sten = (np.asarray(o) for o in out)
+        stencil_s[y0:y0 + th, x0:x0 + tw] = sten
         color_s[:, y0:y0 + th, x0:x0 + tw] = c.transpose(1, 2, 3, 0)
         depth_s[:, y0:y0 + th, x0:x0 + tw] = d
         sens_cs[0, y0:y0 + th, x0:x0 + tw] = sc.transpose(1, 2, 0)
@@ -117,7 +127,8 @@ def render(scene: Scene, precision: Precision | None = None) -> Expectation:
         depth = depth_c[0]
         tol_d = ambiguity.depth_tolerance(depth, resolve(sens_ds)[0], fmt, precision)
         amb = amb | ambiguity.disagreement(depth_c, tol_d)
-    stencil = (np.full((H, W), target.clear_stencil, dtype=np.uint8) if target.stencil_bits else None)
+    # the stencil of each pixel's centre sample (k odd; supersampled stencil is not judged)
+    stencil = (np.ascontiguousarray(stencil_s[k // 2:Hs:k, k // 2:Ws:k]) if target.stencil_bits else None)
     for a in (colors, exact, tol_c, depth_c, tol_d):
         if a is not None and not np.all(np.isfinite(a)):
             raise FloatingPointError("reference produced a non-finite value")   # a bug, never data

@@ -28,7 +28,7 @@ import numpy as np
 from conformance.contract.precision import Precision
 from conformance.contract.scene import CULL_MODES, DEPTH_FUNCS, Scene
 
-from . import lighting, transform
+from . import fragment_rows, lighting, transform
 from .assembly import triangle_indices
 
 SHADE_INTERP, SHADE_FLAT, SHADE_PHONG = 0, 1, 2
@@ -38,7 +38,7 @@ GRID_NOISE = 2.0 ** -32         # float64 noise below this (relative) is snapped
 
 FIELDS = ("V", "cr", "det", "q", "z", "attrs", "mat", "lkind", "lvec", "lcol", "nl", "shade",
           "valid", "cull", "test", "func", "write", "delta", "clear_c", "clear_d", "bbox", "gid",
-          "nl_eps")
+          "nl_eps") + fragment_rows.FIELDS
 
 
 @dataclass
@@ -134,7 +134,8 @@ def _empty(n: int) -> dict:
             "valid": np.zeros(n, b), "cull": np.zeros(n, i4), "test": np.zeros(n, b),
             "func": np.zeros(n, i4), "write": np.zeros(n, b), "delta": np.zeros(n, f8),
             "clear_c": np.zeros(n, b), "clear_d": np.zeros(n, b), "bbox": np.zeros((n, 4), f8),
-            "gid": np.full(n, -1, i4), "nl_eps": np.zeros(n, f8), "_key": np.full((n, 13), np.nan, f8)}
+            "gid": np.full(n, -1, i4), "nl_eps": np.zeros(n, f8), "_key": np.full((n, 13), np.nan, f8),
+            **fragment_rows.empty(n)}
 
 
 def _draw_rows(scene: Scene, pas, draw, lights, snap: SnapModel, has_depth: bool,
@@ -202,6 +203,7 @@ def _draw_rows(scene: Scene, pas, draw, lights, snap: SnapModel, has_depth: bool
     rows["write"][:] = test and bool(draw.state.depth_write)
     rows["func"][:] = DEPTH_FUNCS.index(draw.state.depth_func)
     rows["delta"][:] = np.where(exact, 0.0, snap.delta)
+    fragment_rows.fill(rows, draw.state, scene.target)
     if shade == SHADE_PHONG:
         # N·L at a sample moves with the snap: bound |∇N| by the normals' spread over the
         # shortest edge (pixels) of the triangle.
@@ -235,7 +237,10 @@ def build_table(scene: Scene, snap: SnapModel) -> dict:
         block = _concat(rows) if rows else _empty(1)
         block["clear_c"][0] = "color" in pas.clear
         block["clear_d"][0] = "depth" in pas.clear
+        block["clear_s"][0] = "stencil" in pas.clear and bool(scene.target.stencil_bits)
         parts.append(block)
+        if pas.accum:                      # the pass's accumulation ops ride on a row of their own
+            parts.append(fragment_rows.accum_row(_empty(1), pas.accum))
     table = _concat(parts)
     key = table.pop("_key")
     real = ~np.isnan(key[:, 0])
