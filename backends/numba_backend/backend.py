@@ -20,9 +20,12 @@ import numpy as np
 
 from backends.base import Frame, Unsupported
 from conformance.contract.precision import Precision
+from conformance.contract.fragment import (BLEND_EQUATIONS, BLEND_FACTORS, COMPARE_FUNCS, FOG_MODES, STENCIL_OPS,
+                                           Accum, AlphaTest, Blend, Fog, Stencil)
 from conformance.contract.scene import (CULL_MODES, DEPTH_FUNCS, SHADINGS, TOPOLOGIES, Draw, Light, Material,
                                Mesh, Node, Pass, RenderState, Scene, Target)
 
+from . import fragment as F
 from . import kernels as K
 
 CAPABILITIES = frozenset({
@@ -30,6 +33,8 @@ CAPABILITIES = frozenset({
     "scenegraph.hierarchy", "projection.orthographic", "projection.perspective", "clip.frustum",
     "raster.coverage", "raster.interpolation", "depth.test", "depth.precision", "light.phong",
     "shade.flat", "shade.gouraud", "shade.phong", "aa.supersample", "robust.degenerate", "robust.extreme",
+    "fog.linear", "fog.exp", "alpha.test", "blend.alpha", "blend.premultiplied", "blend.sorted",
+    "stencil.ops", "shadow.planar", "accum.buffer", "accum.motion_blur", "accum.depth_of_field",
 })
 
 # The fields of the Scene contract this renderer understands; any other field (a later
@@ -37,12 +42,17 @@ CAPABILITIES = frozenset({
 _KNOWN_FIELDS = {
     Scene: {"target", "passes", "nodes", "meta"},
     Target: {"width", "height", "color_format", "depth_format", "depth_mode", "w_range",
-             "stencil_bits", "supersample", "clear_color", "clear_depth", "clear_stencil"},
-    Pass: {"view", "projection", "lights", "draws", "clear"},
+             "stencil_bits", "supersample", "clear_color", "clear_depth", "clear_stencil", "accum_buffer"},
+    Pass: {"view", "projection", "lights", "draws", "clear", "accum"},
     Draw: {"mesh", "model", "node", "material", "shading", "state"},
     Mesh: {"positions", "normals", "colors", "indices", "topology"},
     Material: {"color", "ka", "kd", "ks", "shininess"},
-    RenderState: {"depth_test", "depth_func", "depth_write", "cull"},
+    RenderState: {"depth_test", "depth_func", "depth_write", "cull", "fog", "alpha", "blend", "stencil"},
+    Fog: {"mode", "color", "start", "end", "density"},
+    AlphaTest: {"func", "ref"},
+    Blend: {"enabled", "src_rgb", "dst_rgb", "src_alpha", "dst_alpha", "equation_rgb", "equation_alpha", "color"},
+    Stencil: {"test", "func", "ref", "read_mask", "write_mask", "sfail", "dpfail", "dppass"},
+    Accum: {"op", "value"},
     Light: {"type", "color", "direction", "position"},
     Node: {"name", "matrix", "children"},
 }
@@ -96,7 +106,9 @@ class NumbaBackend:
                  phong_renormalize: bool = True, color_rounding: str = "nearest",
                  normal_matrix: str = "inverse-transpose", depth_interpolation: str = "window",
                  coverage_epsilon: float = 0.0, specular_gate: bool = True,
-                 specular_color: str = "light", warm_up: bool = True, **options):
+                 specular_color: str = "light", fog_inverted: bool = False, premultiplied_as_straight: bool = False,
+                 stencil_incr_wraps: bool = False, stencil_depth_off_is_fail: bool = False,
+                 sample_shift: float = 0.0, warm_up: bool = True, **options):
         _choose("fill_rule", fill_rule, ("top-left", "bottom-right"))
         _choose("interpolation", interpolation, ("perspective", "affine"))
         _choose("color_rounding", color_rounding, ("nearest", "truncate"))
@@ -121,6 +133,10 @@ class NumbaBackend:
                          ("greater", "gequal"), ("gequal", "greater")):
                 self._func_map[DEPTH_FUNCS.index(a)] = DEPTH_FUNCS.index(b)
         self._renorm = 1 if phong_renormalize else 0
+        self._plant = ((F.FOG_INVERTED if fog_inverted else 0) | (F.PREMULT_AS_STRAIGHT if premultiplied_as_straight else 0)
+                       | (F.INCR_WRAPS if stencil_incr_wraps else 0)
+                       | (F.DEPTH_OFF_IS_FAIL if stencil_depth_off_is_fail else 0))
+        self._sample_shift = float(sample_shift)     # planted: supersample grid moved by this many samples
         self._options = dict(options)
         self.compile_seconds = 0.0
         if warm_up and not NumbaBackend._warmed:
@@ -179,6 +195,10 @@ class NumbaBackend:
                 _check_supported(d.mesh, base + ".mesh")
                 _check_supported(d.material, base + ".material")
                 _check_supported(d.state, base + ".state")
+                for name in ("fog", "alpha", "blend", "stencil"):
+                    _check_supported(getattr(d.state, name), f"{base}.state.{name}")
+            for ai, op in enumerate(p.accum):
+                _check_supported(op, f"passes[{pi}].accum[{ai}]")
 
         tg = scene.target
         if tg.color_format not in _KNOWN_COLOR:
@@ -197,6 +217,8 @@ class NumbaBackend:
         color = np.empty((hs, ws, 4), F32)
         color[...] = clear_c
         depth = np.full((hs, ws) if depth_kind else (1, 1), clear_d, np.float64)
+        stencil = np.full((hs, ws) if tg.stencil_bits else (1, 1), tg.clear_stencil, np.uint8)
+        acc = np.zeros((hs, ws, 4), F32) if tg.accum_buffer else None
 
         ntx = (ws + K.TILE - 1) // K.TILE
         nty = (hs + K.TILE - 1) // K.TILE
@@ -207,13 +229,19 @@ class NumbaBackend:
                 color[...] = clear_c
             if "depth" in p.clear and depth_kind:
                 depth[...] = clear_d
+            if "stencil" in p.clear and tg.stencil_bits:
+                stencil[...] = tg.clear_stencil
             t0 = time.perf_counter()
             view = self._mat(p.view)
             proj = self._mat(p.projection)
+            if self._sample_shift and k > 1:
+                proj = proj @ _window_shift(self._sample_shift, ws, hs)
             lights = self._lights(p.lights, view)
             parts = []
             dint = np.zeros((max(len(p.draws), 1), 4), np.int64)
             dmat = np.zeros((max(len(p.draws), 1), 8), F32)
+            fint = np.zeros((max(len(p.draws), 1), F.NINT), np.int64)
+            fflt = np.zeros((max(len(p.draws), 1), F.NFLT), F32)
             for di, d in enumerate(p.draws):
                 st = d.state
                 dint[di, 0] = 1 if (st.depth_test and depth_kind) else 0
@@ -223,12 +251,15 @@ class NumbaBackend:
                 m = d.material
                 dmat[di, :4] = np.asarray(m.color, dtype=F32)
                 dmat[di, 4:] = np.array([m.ka, m.kd, m.ks, m.shininess], dtype=F32)
+                fint[di], fflt[di] = _fragment_rows(st, tg)
                 out = self._geometry(scene, d, view, proj, dmat[di], lights, ws, hs)
                 if out is not None and out[0].shape[0]:
                     parts.append((di, out))
             t1 = time.perf_counter()
             t_geom += t1 - t0
             if not parts:
+                if p.accum:
+                    F.accumulate([(a.op, a.value) for a in p.accum], color, acc, color8)
                 continue
             cols = [np.concatenate([o[c] for _, o in parts]) for c in range(10)]
             tdraw = np.concatenate([np.full(o[0].shape[0], di, np.int64) for di, o in parts])
@@ -241,15 +272,17 @@ class NumbaBackend:
                 numba.set_num_threads(1)
             try:
                 K.rasterize(ws, hs, cols[0], cols[1], cols[2], cols[3], cols[4], cols[5],
-                            cols[6], cols[7], cols[8], cols[9], tdraw, start, idx, dint, dmat,
-                            lights, color, depth, color8, depth_kind, depth_mode, float(w_near),
+                            cols[6], cols[7], cols[8], cols[9], tdraw, start, idx, dint, dmat, fint, fflt,
+                            lights, color, depth, stencil, color8, depth_kind, depth_mode, float(w_near),
                             float(w_far), self._affine, self._renorm, self._truncate, self._persp_depth,
-                            self._spec_mode)
+                            self._spec_mode, self._plant)
             finally:
                 numba.set_num_threads(threads)
             t_rast += time.perf_counter() - t1
+            if p.accum:
+                F.accumulate([(a.op, a.value) for a in p.accum], color, acc, color8)
 
-        frame = self._read_back(tg, color, depth, color8, depth_kind, k)
+        frame = self._read_back(tg, color, depth, stencil, color8, depth_kind, k)
         frame.info = {"triangles_rasterized": int(n_tris),
                       "seconds": {"geometry": t_geom, "raster": t_rast,
                                   "total": time.perf_counter() - t_start}}
@@ -320,7 +353,7 @@ class NumbaBackend:
                           CULL_MODES.index(d.state.cull), self._fill, self._grow)
 
     @staticmethod
-    def _read_back(tg, color, depth, color8, depth_kind, k) -> Frame:
+    def _read_back(tg, color, depth, stencil_s, color8, depth_kind, k) -> Frame:
         h, w = tg.height, tg.width
         if k > 1:
             c = color.astype(np.float64).reshape(h, k, w, k, 4).mean(axis=(1, 3))
@@ -330,17 +363,45 @@ class NumbaBackend:
             c = _round_half_up(c) if k > 1 else c   # the resolve writes RGBA8 again
             c = (c / 255.0).astype(F32)
         else:
-            c = c.astype(F32)
+            c = np.clip(c, 0.0, 1.0).astype(F32)    # a float target may hold values beyond [0, 1]
         dep = None
         if depth_kind:
             dv = depth / _DEPTH_SCALE[depth_kind] if depth_kind in _DEPTH_SCALE else depth.copy()
             dep = dv.reshape(h, k, w, k).mean(axis=(1, 3)) if k > 1 else dv
             dep = np.ascontiguousarray(dep, dtype=np.float64)
         stencil = None
-        if tg.stencil_bits:
-            # stencil operations are a later family: the buffer only ever holds its clear value
-            stencil = np.full((h, w), tg.clear_stencil, np.uint8)
+        if tg.stencil_bits:    # each pixel's centre sample (supersampled stencil is not judged)
+            stencil = np.ascontiguousarray(stencil_s[k // 2::k, k // 2::k])
         return Frame(color=np.ascontiguousarray(c), depth=dep, stencil=stencil)
+
+
+def _fragment_rows(state, target):
+    """A draw's fragment state as the kernel's two rows (codes: the contract's tuple indices)."""
+    fog, alpha, blend, st = state.fog, state.alpha, state.blend, state.stencil
+    fi = np.zeros(F.NINT, np.int64)
+    ff = np.zeros(F.NFLT, F32)
+    fi[0] = FOG_MODES.index(fog.mode)
+    fi[1] = COMPARE_FUNCS.index(alpha.func)
+    fi[2] = 1 if blend.enabled else 0
+    fi[3:7] = [BLEND_FACTORS.index(f) for f in (blend.src_rgb, blend.dst_rgb, blend.src_alpha, blend.dst_alpha)]
+    fi[7:9] = [BLEND_EQUATIONS.index(blend.equation_rgb), BLEND_EQUATIONS.index(blend.equation_alpha)]
+    fi[9] = 1 if (st.test and target.stencil_bits) else 0
+    fi[10] = COMPARE_FUNCS.index(st.func)
+    fi[11:14] = [st.ref, st.read_mask, st.write_mask]
+    fi[14:17] = [STENCIL_OPS.index(o) for o in (st.sfail, st.dpfail, st.dppass)]
+    ff[0:3] = fog.color
+    ff[3:6] = [fog.start, fog.end, fog.density]
+    ff[6] = alpha.ref
+    ff[7:11] = blend.color
+    return fi, ff
+
+
+def _window_shift(samples, ws, hs):
+    """Clip-space matrix moving the image by `samples` samples right and down (planted bug)."""
+    m = np.eye(4, dtype=F32)
+    m[3, 0] = F32(2.0 * samples / ws)
+    m[3, 1] = F32(-2.0 * samples / hs)
+    return m
 
 
 def _choose(name, value, allowed):

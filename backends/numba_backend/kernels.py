@@ -25,11 +25,13 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from . import fragment as F
+
 SUBPIXEL_BITS = 8
 SUBPIXEL = 1 << SUBPIXEL_BITS          # fixed-point units per sample step
 HALF = SUBPIXEL >> 1                   # a sample centre sits half a step in
 TILE = 8                               # tile side in samples
-NVAR = 10                              # varyings: rgba, normal xyz, view position xyz
+NVAR = 11                              # varyings: rgba, normal xyz, view position xyz, eye distance
 MAX_POLY = 16                          # polygon buffer: 3 vertices + one per clip plane = 9
 MAX_FAN = 7                            # triangles a clipped 9-gon fans into
 SPEC_UNGATED = 1
@@ -149,6 +151,8 @@ def vertex_stage(pos, nrm, col, wv, proj, nmat, mat, lights, shading, clip, var,
         ca = mat[3] * col[i, 3]
         for k in range(NVAR):
             var[i, k] = zero
+        # eye distance for fog: |z| of the view-space point
+        var[i, 10] = abs(pv[2] / pv[3]) if pv[3] != zero and pv[3] != one else abs(pv[2])
         if shading == 0:
             var[i, 0] = cr
             var[i, 1] = cg
@@ -497,19 +501,62 @@ def depth_pass(func, incoming, stored):
     return False
 
 
+@njit(cache=True, inline="always")
+def _shade_sample(t, shading, l0, l1, l2, iw0, iw1, iw2, tvar, tflat, mat, lights, affine, renorm,
+                  spec_mode, cval):
+    """The fragment's colour into cval (flat: the provoking vertex's; else interpolated, Phong
+    lit per sample) and its eye distance (interpolated like every attribute)."""
+    one = np.float32(1.0)
+    if affine != 0:
+        q0 = l0
+        q1 = l1
+        q2 = l2
+    else:
+        q0 = l0 * iw0
+        q1 = l1 * iw1
+        q2 = l2 * iw2
+    rs = one / (q0 + q1 + q2)
+    if shading == 1:
+        for c in range(4):
+            cval[c] = tflat[t, c]
+    else:
+        for c in range(4):
+            cval[c] = (q0 * tvar[t, 0, c] + q1 * tvar[t, 1, c] + q2 * tvar[t, 2, c]) * rs
+        if shading == 3:
+            nx = (q0 * tvar[t, 0, 4] + q1 * tvar[t, 1, 4] + q2 * tvar[t, 2, 4]) * rs
+            ny = (q0 * tvar[t, 0, 5] + q1 * tvar[t, 1, 5] + q2 * tvar[t, 2, 5]) * rs
+            nz = (q0 * tvar[t, 0, 6] + q1 * tvar[t, 1, 6] + q2 * tvar[t, 2, 6]) * rs
+            ppx = (q0 * tvar[t, 0, 7] + q1 * tvar[t, 1, 7] + q2 * tvar[t, 2, 7]) * rs
+            ppy = (q0 * tvar[t, 0, 8] + q1 * tvar[t, 1, 8] + q2 * tvar[t, 2, 8]) * rs
+            ppz = (q0 * tvar[t, 0, 9] + q1 * tvar[t, 1, 9] + q2 * tvar[t, 2, 9]) * rs
+            if renorm != 0:
+                nx, ny, nz = normalize3(nx, ny, nz)
+            cr, cg, cb, ca = shade(ppx, ppy, ppz, nx, ny, nz, cval[0], cval[1], cval[2], cval[3],
+                                   mat, lights, spec_mode)
+            cval[0] = cr
+            cval[1] = cg
+            cval[2] = cb
+            cval[3] = ca
+    return (q0 * tvar[t, 0, 10] + q1 * tvar[t, 1, 10] + q2 * tvar[t, 2, 10]) * rs
+
+
 @njit(cache=True, parallel=True)
 def rasterize(ws, hs, ea, eb, ec, eth, area, bbox, tz, tiw, tvar, tflat, tdraw,
-              start, idx, dint, dmat, lights, color, depth, color8,
-              depth_kind, depth_mode, w_near, w_far, affine, renorm, truncate, persp_depth, spec_mode):
+              start, idx, dint, dmat, fint, fflt, lights, color, depth, stencil, color8,
+              depth_kind, depth_mode, w_near, w_far, affine, renorm, truncate, persp_depth, spec_mode,
+              plant):
     """Tiles in parallel; inside a tile, triangles in submission order (API order per sample).
 
     The planted bugs among the arguments (all 0 when correct): affine (attributes interpolated
     in screen space), renorm = 0 (Phong normal not renormalised), truncate (RGBA8 by floor, not
-    round), persp_depth (z/w interpolated perspective-correctly), spec_mode (see shade).
+    round), persp_depth (z/w interpolated perspective-correctly), spec_mode (see shade), plant
+    (the fragment bugs of fragment.py).
 
-    dint rows: [depth test (already false without a depth buffer), func, write, shading].
-    color holds the stored values (0..255 for rgba8, float for rgba32f); depth the stored
-    depth (the integer k for d16/d24, the float32 value for d32f).
+    dint rows: [depth test (already false without a depth buffer), func, write, shading];
+    fint/fflt rows: the draw's fragment state (fragment.py). color holds the stored values
+    (0..255 for rgba8, float for rgba32f); depth the stored depth (the integer k for d16/d24,
+    the float32 value for d32f); stencil the stored byte. Fragment order: alpha test → stencil
+    test → depth test → stencil op → depth write → fog → blend → colour write.
     """
     one = np.float32(1.0)
     ntx = (ws + TILE - 1) // TILE
@@ -526,6 +573,8 @@ def rasterize(ws, hs, ea, eb, ec, eth, area, bbox, tz, tiw, tvar, tflat, tdraw,
         tx = tile % ntx
         ty = tile // ntx
         cval = np.empty(4, np.float32)
+        src = np.empty(4, np.float32)
+        dst = np.empty(4, np.float32)
         for k in range(start[tile], start[tile + 1]):
             t = idx[k]
             i0 = max(bbox[t, 0], tx * TILE)
@@ -540,6 +589,15 @@ def rasterize(ws, hs, ea, eb, ec, eth, area, bbox, tz, tiw, tvar, tflat, tdraw,
             dwrite = dint[d, 2]
             shading = dint[d, 3]
             mat = dmat[d]
+            fi = fint[d]
+            ff = fflt[d]
+            fog_mode = fi[0]
+            alpha_func = fi[1]
+            blend_on = fi[2]
+            st_on = fi[9]
+            st_ref = fi[11]
+            st_rm = fi[12]
+            st_wm = fi[13]
             a0 = ea[t, 0]; a1 = ea[t, 1]; a2 = ea[t, 2]
             b0 = eb[t, 0]; b1 = eb[t, 1]; b2 = eb[t, 2]
             th0 = eth[t, 0]; th1 = eth[t, 1]; th2 = eth[t, 2]
@@ -564,67 +622,75 @@ def rasterize(ws, hs, ea, eb, ec, eth, area, bbox, tz, tiw, tvar, tflat, tdraw,
                         l0 = np.float32(e0) * inva
                         l1 = np.float32(e1) * inva
                         l2 = np.float32(e2) * inva
-                        passed = True
-                        q = 0.0
-                        if depth_kind != 0:
-                            if depth_mode == 0 and persp_depth != 0:
-                                pw0 = l0 * iw0
-                                pw1 = l1 * iw1
-                                pw2 = l2 * iw2
-                                dv = (pw0 * z0 + pw1 * tz[t, 1] + pw2 * tz[t, 2]) / (pw0 + pw1 + pw2)
-                            elif depth_mode == 0:
-                                dv = z0 + l1 * dz1 + l2 * dz2
-                            else:
-                                sw = l0 * iw0 + l1 * iw1 + l2 * iw2
-                                dv = ((one / sw) - wn) / wrange
-                            dv = clamp01(dv)
-                            if depth_kind == 3:
-                                q = np.float64(dv)
-                            else:
-                                q = np.float64(round_half_up(np.float64(dv) * dscale))
-                            if dtest != 0:
-                                passed = depth_pass(dfunc, q, depth[j, i])
-                        if passed:
-                            if dtest != 0 and dwrite != 0:
-                                depth[j, i] = q
-                            if shading == 1:
-                                for c in range(4):
-                                    cval[c] = tflat[t, c]
-                            else:
-                                if affine != 0:
-                                    q0 = l0
-                                    q1 = l1
-                                    q2 = l2
+                        shaded = False
+                        live = True
+                        eye = np.float32(0.0)
+                        if alpha_func != 7:
+                            eye = _shade_sample(t, shading, l0, l1, l2, iw0, iw1, iw2, tvar, tflat, mat,
+                                                lights, affine, renorm, spec_mode, cval)
+                            shaded = True
+                            live = F.compare(alpha_func, clamp01(cval[3]), ff[6])
+                        if live:
+                            s_ok = True
+                            sv = 0
+                            if st_on != 0:
+                                sv = np.int64(stencil[j, i])
+                                s_ok = F.compare(fi[10], st_ref & st_rm, sv & st_rm)
+                            z_ok = True
+                            q = 0.0
+                            if depth_kind != 0:
+                                if depth_mode == 0 and persp_depth != 0:
+                                    pw0 = l0 * iw0
+                                    pw1 = l1 * iw1
+                                    pw2 = l2 * iw2
+                                    dv = (pw0 * z0 + pw1 * tz[t, 1] + pw2 * tz[t, 2]) / (pw0 + pw1 + pw2)
+                                elif depth_mode == 0:
+                                    dv = z0 + l1 * dz1 + l2 * dz2
                                 else:
-                                    q0 = l0 * iw0
-                                    q1 = l1 * iw1
-                                    q2 = l2 * iw2
-                                rs = one / (q0 + q1 + q2)
+                                    sw = l0 * iw0 + l1 * iw1 + l2 * iw2
+                                    dv = ((one / sw) - wn) / wrange
+                                dv = clamp01(dv)
+                                if depth_kind == 3:
+                                    q = np.float64(dv)
+                                else:
+                                    q = np.float64(round_half_up(np.float64(dv) * dscale))
+                                if dtest != 0 and s_ok:
+                                    z_ok = depth_pass(dfunc, q, depth[j, i])
+                            if st_on != 0:
+                                if not s_ok:
+                                    op = fi[14]
+                                elif not z_ok or (dtest == 0 and (plant & F.DEPTH_OFF_IS_FAIL) != 0):
+                                    op = fi[15]
+                                else:
+                                    op = fi[16]
+                                ns = F.stencil_op(op, sv, st_ref, plant)
+                                stencil[j, i] = (sv & (255 - st_wm)) | (ns & st_wm)
+                            if s_ok and z_ok:
+                                if dtest != 0 and dwrite != 0:
+                                    depth[j, i] = q
+                                if not shaded:
+                                    eye = _shade_sample(t, shading, l0, l1, l2, iw0, iw1, iw2, tvar, tflat,
+                                                        mat, lights, affine, renorm, spec_mode, cval)
                                 for c in range(4):
-                                    cval[c] = (q0 * tvar[t, 0, c] + q1 * tvar[t, 1, c] + q2 * tvar[t, 2, c]) * rs
-                                if shading == 3:
-                                    nx = (q0 * tvar[t, 0, 4] + q1 * tvar[t, 1, 4] + q2 * tvar[t, 2, 4]) * rs
-                                    ny = (q0 * tvar[t, 0, 5] + q1 * tvar[t, 1, 5] + q2 * tvar[t, 2, 5]) * rs
-                                    nz = (q0 * tvar[t, 0, 6] + q1 * tvar[t, 1, 6] + q2 * tvar[t, 2, 6]) * rs
-                                    ppx = (q0 * tvar[t, 0, 7] + q1 * tvar[t, 1, 7] + q2 * tvar[t, 2, 7]) * rs
-                                    ppy = (q0 * tvar[t, 0, 8] + q1 * tvar[t, 1, 8] + q2 * tvar[t, 2, 8]) * rs
-                                    ppz = (q0 * tvar[t, 0, 9] + q1 * tvar[t, 1, 9] + q2 * tvar[t, 2, 9]) * rs
-                                    if renorm != 0:
-                                        nx, ny, nz = normalize3(nx, ny, nz)
-                                    cr, cg, cb, ca = shade(ppx, ppy, ppz, nx, ny, nz,
-                                                           cval[0], cval[1], cval[2], cval[3],
-                                                           mat, lights, spec_mode)
-                                    cval[0] = cr
-                                    cval[1] = cg
-                                    cval[2] = cb
-                                    cval[3] = ca
-                            for c in range(4):
-                                v = clamp01(cval[c])
-                                if color8 != 0 and truncate != 0:
-                                    v = np.float32(math.floor(np.float64(v) * 255.0))
-                                elif color8 != 0:
-                                    v = np.float32(round_half_up(np.float64(v) * 255.0))
-                                color[j, i, c] = v
+                                    src[c] = clamp01(cval[c])
+                                if fog_mode != 0:
+                                    f = F.fog_factor(fog_mode, abs(eye), ff, plant)
+                                    for c in range(3):
+                                        src[c] = f * src[c] + (one - f) * ff[c]
+                                if blend_on != 0:
+                                    for c in range(4):
+                                        dst[c] = color[j, i, c] / np.float32(255.0) if color8 != 0 else color[j, i, c]
+                                for c in range(4):
+                                    v = src[c]
+                                    if blend_on != 0:
+                                        v = F.blend_channel(c, src, dst, fi, ff, plant)
+                                    if color8 != 0:
+                                        v = clamp01(v)
+                                        if truncate != 0:
+                                            v = np.float32(math.floor(np.float64(v) * 255.0))
+                                        else:
+                                            v = np.float32(round_half_up(np.float64(v) * 255.0))
+                                    color[j, i, c] = v
                     e0 += sx0
                     e1 += sx1
                     e2 += sx2
