@@ -22,7 +22,8 @@ from backends.base import BackendUnavailable, Frame, Unsupported
 from conformance.contract.precision import Precision
 from conformance.contract.scene import Scene
 
-from . import glsl, rawgl
+from . import fragment_state, glsl, rawgl
+from .accum import NEAREST, Accumulator
 
 INSTALL_HINT = "apt-get install libegl1 libgl1-mesa-dri"
 SOFTWARE_DRIVERS = ("llvmpipe", "softpipe", "swrast")
@@ -36,6 +37,8 @@ CAPABILITIES = frozenset({
     "depth.test", "depth.precision",
     "light.phong", "shade.flat", "shade.gouraud", "shade.phong",
     "aa.supersample", "robust.degenerate", "robust.extreme",
+    "fog.linear", "fog.exp", "alpha.test", "blend.alpha", "blend.premultiplied", "blend.sorted",
+    "stencil.ops", "shadow.planar", "accum.buffer", "accum.motion_blur", "accum.depth_of_field",
 })
 
 # moderngl's comparison strings (ctx.depth_func)
@@ -254,9 +257,13 @@ class ModernglBackend:
         while self._live_rb:
             rawgl.delete_renderbuffer(self._live_rb.pop())
 
-    def _make_framebuffer(self, width, height, color_format, depth_format, stencil_bits):
+    def _make_framebuffer(self, width, height, color_format, depth_format, stencil_bits, color_texture=False):
         dtype = "f1" if color_format == "rgba8" else "f4"
-        color = self._keep(self.ctx.renderbuffer((width, height), 4, dtype=dtype))
+        if color_texture:       # the accumulation ops read the colour buffer (accum.py)
+            color = self._keep(self.ctx.texture((width, height), 4, dtype=dtype))
+            color.filter = (NEAREST, NEAREST)
+        else:
+            color = self._keep(self.ctx.renderbuffer((width, height), 4, dtype=dtype))
         fbo = self._keep(self.ctx.framebuffer(color_attachments=[color]))
         fbo.depth_mask = True       # moderngl thinks it is colour-only and would glDepthMask(False)
         fbo.use()
@@ -355,13 +362,17 @@ class ModernglBackend:
         compiled_before = self._compiled
         self._reset_state()
         try:
-            fbo = self._make_framebuffer(width, height, target.color_format, *key)
+            fbo = self._make_framebuffer(width, height, target.color_format, *key,
+                                         color_texture=target.accum_buffer)
+            accumulator = (Accumulator(self.ctx, self._keep, width, height) if target.accum_buffer else None)
             fbo.use()
             for p in scene.passes:
                 self._clear(target, p.clear, has_depth, has_stencil)
                 lights = self._lights_view(p)
                 for draw in p.draws:
-                    self._draw(scene, p, draw, target, lights, has_depth)
+                    self._draw(scene, p, draw, target, lights, has_depth, has_stencil)
+                if p.accum:
+                    accumulator.run(p.accum, fbo, fbo.color_attachments[0])
             color, depth, stencil = self._read(fbo, target, width, height, has_depth, has_stencil)
             errors = rawgl.drain_errors()
             if errors:
@@ -391,7 +402,7 @@ class ModernglBackend:
             out.append((light.type, np.asarray(light.color, dtype=np.float64), vec))
         return out
 
-    def _draw(self, scene, p, draw, target, lights, has_depth) -> None:
+    def _draw(self, scene, p, draw, target, lights, has_depth, has_stencil=False) -> None:
         mgl, ctx = self._mgl, self.ctx
         mesh = draw.mesh
         count = mesh.vertex_count
@@ -403,7 +414,8 @@ class ModernglBackend:
                               depth_mode=target.depth_mode,
                               remap_z=not self.clip_control,
                               flip_y=self.y_flip == "shader",
-                              planted=self.PLANTED)
+                              planted=self.PLANTED, fog=draw.state.fog.mode,
+                              alpha_func=draw.state.alpha.func)
         prog = self._program(key)
 
         # World matrix W = model . N_leaf ... N_root, then W . view, in float64 on the CPU.
@@ -423,6 +435,12 @@ class ModernglBackend:
             if lights:
                 _set(prog, "u_light_color", np.array([l[1] for l in lights]))
                 _set(prog, "u_light_vec", np.array([l[2] for l in lights]))
+        fog = draw.state.fog
+        if fog.mode != "none":
+            for name, value in (("u_fog_color", fog.color), ("u_fog_start", fog.start),
+                                ("u_fog_end", fog.end), ("u_fog_density", fog.density)):
+                _set(prog, name, value)
+        _set(prog, "u_alpha_ref", draw.state.alpha.ref)
         if target.depth_mode == "w":
             _set(prog, "u_w_near", target.w_range[0])
             _set(prog, "u_w_far", target.w_range[1])
@@ -457,6 +475,7 @@ class ModernglBackend:
             rawgl.glDepthMask(1 if state.depth_write else 0)
         else:
             rawgl.glDepthMask(0)
+        fragment_state.apply(state, has_stencil)
         mode = {"triangles": mgl.TRIANGLES, "strip": mgl.TRIANGLE_STRIP, "fan": mgl.TRIANGLE_FAN}[mesh.topology]
         vao.render(mode=mode, vertices=count)
 
@@ -467,7 +486,7 @@ class ModernglBackend:
             color = raw.reshape(height, width, 4).astype(np.float32) / np.float32(255.0)
         else:
             raw = np.frombuffer(fbo.read(components=4, dtype="f4"), dtype=np.float32)
-            color = raw.reshape(height, width, 4).copy()
+            color = np.clip(raw.reshape(height, width, 4), 0.0, 1.0)   # a float target holds any value
         color = np.ascontiguousarray(color[rows])
         depth = stencil = None
         if has_depth:

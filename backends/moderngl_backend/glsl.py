@@ -37,12 +37,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from . import glsl_fragment
+
 MAX_LIGHTS = 8
 ATTRIBUTES = ("in_position", "in_normal", "in_color")
 # Planted bugs (backends/moderngl_backend/planted.py), each one change of the generated source;
 # they exist to prove that the suite detects them on a real driver.
 PLANTED = ("truncate-color", "modelview-normals", "perspective-depth", "ungated-specular",
-           "specular-times-material")
+           "specular-times-material", "fog-inverted")
 
 
 @dataclass(frozen=True)
@@ -53,6 +55,8 @@ class ProgramKey:
     remap_z: bool = False   # True when glClipControl is missing
     flip_y: bool = True     # negate clip y: window y then points down, like the spec's
     planted: tuple = ()     # names from PLANTED; empty for the real backend
+    fog: str = "none"       # none | linear | exp | exp2 (glsl_fragment.py)
+    alpha_func: str = "always"   # the alpha test's compare function; always = off
 
     @property
     def lit(self) -> bool:
@@ -127,8 +131,9 @@ in vec4 in_color;
         src.append("out vec4 v_color;\n")
     if _perspective_depth(key):
         src.append("out float v_depth;\n")
+    src.append(glsl_fragment.vertex_declarations(key.fog))
     body = ["    vec4 p_view = in_position * u_modelview;\n",
-            "    gl_Position = p_view * u_projection;\n"]
+            "    gl_Position = p_view * u_projection;\n", glsl_fragment.vertex_body(key.fog)]
     if _perspective_depth(key):
         body.append("    v_depth = gl_Position.z / gl_Position.w;   // planted: z/w as a smooth varying\n")
     if key.flip_y:
@@ -167,8 +172,10 @@ def fragment_shader(key: ProgramKey) -> str:
         colour = "v_color"
     if _perspective_depth(key):
         src.append("in float v_depth;\n")
+    src.append(glsl_fragment.fragment_declarations(key.fog, key.alpha_func))
     src.append("out vec4 f_color;\nvoid main() {\n")
     src.append(f"    f_color = clamp({colour}, 0.0, 1.0);\n")
+    src.append(glsl_fragment.fragment_body(key.fog, key.alpha_func, key.planted))
     if "truncate-color" in key.planted:
         src.append("    f_color = floor(f_color * 255.0) / 255.0;   // planted: truncation, not rounding\n")
     if _perspective_depth(key):

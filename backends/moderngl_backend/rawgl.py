@@ -7,7 +7,8 @@ renderbuffers and framebuffer objects, but it has no API for:
   window depth is ``z_ndc`` itself, which is ``glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE)``;
 * stencil state (``glStencilFunc/Op/Mask``, ``glClearStencil``) - ``Framebuffer.clear()`` clears
   colour and depth only, and always both;
-* ``glBlendColor``;
+* ``glBlendColor``, and ``glBlendFuncSeparate``/``glBlendEquationSeparate`` with the constant-colour
+  factors, which moderngl's ``blend_func`` has no names for;
 * depth/stencil attachments of a chosen internal format: moderngl's ``depth_renderbuffer`` and
   ``depth_texture`` are always ``GL_DEPTH_COMPONENT24``, so d16, d32f and packed depth-stencil
   (``GL_DEPTH24_STENCIL8``, ``GL_DEPTH32F_STENCIL8``) need ``glRenderbufferStorage`` and
@@ -38,6 +39,14 @@ GL_NEVER, GL_LESS, GL_EQUAL, GL_LEQUAL = 0x0200, 0x0201, 0x0202, 0x0203
 GL_GREATER, GL_NOTEQUAL, GL_GEQUAL, GL_ALWAYS = 0x0204, 0x0205, 0x0206, 0x0207
 GL_KEEP, GL_REPLACE, GL_INCR, GL_DECR, GL_INVERT = 0x1E00, 0x1E01, 0x1E02, 0x1E03, 0x150A
 GL_INCR_WRAP, GL_DECR_WRAP, GL_ZERO = 0x8507, 0x8508, 0
+
+# blending (GL 4.5 Table 17.2 factors, §17.3.6.1 equations)
+GL_ONE, GL_SRC_COLOR, GL_ONE_MINUS_SRC_COLOR, GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA = 1, 0x0300, 0x0301, 0x0302, 0x0303
+GL_DST_ALPHA, GL_ONE_MINUS_DST_ALPHA, GL_DST_COLOR, GL_ONE_MINUS_DST_COLOR = 0x0304, 0x0305, 0x0306, 0x0307
+GL_SRC_ALPHA_SATURATE = 0x0308
+GL_CONSTANT_COLOR, GL_ONE_MINUS_CONSTANT_COLOR = 0x8001, 0x8002
+GL_CONSTANT_ALPHA, GL_ONE_MINUS_CONSTANT_ALPHA = 0x8003, 0x8004
+GL_FUNC_ADD, GL_MIN, GL_MAX, GL_FUNC_SUBTRACT, GL_FUNC_REVERSE_SUBTRACT = 0x8006, 0x8007, 0x8008, 0x800A, 0x800B
 
 GL_DEPTH_TEST = 0x0B71
 GL_STENCIL_TEST = 0x0B90
@@ -103,6 +112,8 @@ _SIGNATURES = {  # name: (restype, argtypes)
     "glClearDepth": (None, [_d]),
     "glClear": (None, [_u]),
     "glBlendColor": (None, [_f, _f, _f, _f]),
+    "glBlendFuncSeparate": (None, [_u, _u, _u, _u]),
+    "glBlendEquationSeparate": (None, [_u, _u]),
     "glColorMask": (None, [ctypes.c_ubyte] * 4),
     "glDepthMask": (None, [ctypes.c_ubyte]),
     "glDepthFunc": (None, [_u]),
