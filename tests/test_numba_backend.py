@@ -527,10 +527,10 @@ def test_later_features_are_unsupported(nb, monkeypatch):
 
     @dataclasses.dataclass(frozen=True, eq=False)
     class FancyState(RenderState):
-        blend: str = "none"
+        logic_op: str = "copy"
 
     monkeypatch.setitem(mod._KNOWN_FIELDS, FancyState, mod._KNOWN_FIELDS[RenderState])
-    d = Draw(mesh=Mesh(positions=CCW), state=FancyState(blend="alpha"))
+    d = Draw(mesh=Mesh(positions=CCW), state=FancyState(logic_op="xor"))
     with pytest.raises(Unsupported):
         nb.render(scene([d]))
     d = Draw(mesh=Mesh(positions=CCW), state=FancyState())

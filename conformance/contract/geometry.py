@@ -209,3 +209,16 @@ def transform_points(points, m) -> np.ndarray:
 def ndc_from_pixel(x, y, width, height):
     """NDC (x right, y up) of window position (x, y) in pixels (row 0 at the top)."""
     return 2.0 * x / width - 1.0, 1.0 - 2.0 * y / height
+
+
+def planar_shadow(plane, light) -> np.ndarray:
+    """The lecture's planar-shadow matrix (§Cast shadows), row-vector form: p · S lies on the
+    plane n·x + d = 0 where the ray from the light through p meets it.
+
+    plane = (n_x, n_y, n_z, d); light = (x, y, z, 1) for a point light, (x, y, z, 0) for a
+    directional one (x, y, z pointing *towards* the light). S = (P·L) I − P Lᵀ with P and L as
+    columns, so p·S = (P·L) p − (P·p) L: w' = P·L − (P·p)·L_w.
+    """
+    P = np.asarray(plane, dtype=np.float64).reshape(4)
+    L = np.asarray(light, dtype=np.float64).reshape(4)
+    return float(P @ L) * np.eye(4) - np.outer(P, L)

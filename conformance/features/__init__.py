@@ -1,7 +1,7 @@
 """The feature catalogue: one package per family, one module per § section of the lecture,
 each feature with its § citation, directed cases, hypothesis strategy and judging policy.
 
-    core/, robust/   the families; each package's __init__ is its table of features
+    core/, robust/, fragment/   the families; each package's __init__ is its table of features
     build.py         scene builders every family shares (meshes, draws, scenes, lights)
     strategies.py    small hypothesis strategies every family composes
     policies.py      the judging policies features choose from
@@ -48,7 +48,7 @@ class UnknownFeature(LookupError):
 
 # The families in catalogue order: each is a package conformance.features.FAMILY whose FEATURES
 # table lists its features in order.
-FAMILIES = ("core", "robust")
+FAMILIES = ("core", "robust", "fragment")
 
 _REGISTRY: dict = {}
 

@@ -191,11 +191,12 @@ def floor_grid(z0, z1, x0, x1, y, n, m):
 # ---------------------------------------------------------------- draws and scenes
 
 def make_draw(m: Mesh, *, model=None, node=(), material=None, shading="unlit", depth_test=True,
-              depth_func="less", depth_write=True, cull="none") -> Draw:
+              depth_func="less", depth_write=True, cull="none", **fragment) -> Draw:
+    """`fragment`: the fragment family's state (fog=Fog(...), alpha=, blend=, stencil=)."""
     return Draw(mesh=m, model=(np.eye(4) if model is None else np.asarray(model)).tolist(),
                 node=tuple(node), material=material or Material(), shading=shading,
                 state=RenderState(depth_test=depth_test, depth_func=depth_func,
-                                  depth_write=depth_write, cull=cull))
+                                  depth_write=depth_write, cull=cull, **fragment))
 
 
 def make_scene(size, draws, *, view=None, projection=None, lights=(), nodes=(), depth_format="d24",
@@ -208,6 +209,22 @@ def make_scene(size, draws, *, view=None, projection=None, lights=(), nodes=(), 
              projection=(np.eye(4) if projection is None else np.asarray(projection)).tolist(),
              lights=tuple(lights), draws=tuple(draws))
     return Scene(target=target, passes=(p,), nodes=tuple(nodes), meta=dict(meta or {}))
+
+
+def make_pass(draws, *, view=None, projection=None, lights=(), clear=("color", "depth", "stencil"),
+              accum=()) -> Pass:
+    """One pass of a multipass scene: `clear` names the buffers reset first (the others are
+    kept from the pass before), `accum` the accumulation ops run after its draws."""
+    return Pass(view=(np.eye(4) if view is None else np.asarray(view)).tolist(),
+                projection=(np.eye(4) if projection is None else np.asarray(projection)).tolist(),
+                lights=tuple(lights), draws=tuple(draws), clear=tuple(clear), accum=tuple(accum))
+
+
+def make_passes_scene(size, passes, *, meta=None, **target) -> Scene:
+    """A scene of several passes on a size×size target (Target fields as keywords)."""
+    target.setdefault("width", size)
+    target.setdefault("height", size)
+    return Scene(target=Target(**target), passes=tuple(passes), meta=dict(meta or {}))
 
 
 def meta(fid, case=None):

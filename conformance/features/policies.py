@@ -19,3 +19,12 @@ LIT_POLICY = Policy(color_relaxed_extra=RELAXED_LIGHTING_EXTRA, relaxed_bad_frac
     "Lighting: strict tier is the reference's tolerance (format step, declared shading ulps, "
     "sensitivity of steep highlights); the relaxed tier allows float32 pow/normalise drift up to "
     "6/255 as a warning, and beyond it at most 0.1% of pixels, only steep highlight pixels."))
+FRAGMENT_POLICY = Policy(reasons=(
+    "Per-fragment operations and multipass: the reference decides every test exactly and carries "
+    "what an 8-bit store may round either way (blended and accumulated layers, the alpha test's "
+    "reference value) in its tolerance and ambiguity map, so no bad pixel is allowed; the relaxed "
+    "tier only forgives small colour drift (+3/255)."))
+FOG_POLICY = Policy(color_relaxed_extra=RELAXED_LIGHTING_EXTRA, relaxed_bad_fraction=RELAXED_LIT_BAD_FRACTION,
+                    steep_sensitivity=STEEP_SENSITIVITY, reasons=(
+    "Fog: the reference's tolerance holds float32 exp and the interpolated eye distance; lit fogged "
+    "surfaces get the lighting policy's relaxed tier (float32 pow drift on steep highlights)."))
