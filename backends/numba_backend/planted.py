@@ -95,8 +95,51 @@ class SpecularTimesMaterial(NumbaBackend):
         super().__init__(specular_color="material", **options)
 
 
+class FogInverted(NumbaBackend):
+    """The fog factor applied the wrong way round: C = (1 − f)·C_s + f·C_f."""
+    name = "planted-fog-inverted"
+
+    def __init__(self, **options):
+        super().__init__(fog_inverted=True, **options)
+
+
+class PremultipliedAsStraight(NumbaBackend):
+    """A source factor ONE on RGB is taken as SRC_ALPHA: premultiplied colour blended as straight alpha."""
+    name = "planted-premultiplied-as-straight"
+
+    def __init__(self, **options):
+        super().__init__(premultiplied_as_straight=True, **options)
+
+
+class StencilIncrWraps(NumbaBackend):
+    """The saturating stencil increment wraps 255 → 0 like incr_wrap."""
+    name = "planted-stencil-incr-wraps"
+
+    def __init__(self, **options):
+        super().__init__(stencil_incr_wraps=True, **options)
+
+
+class StencilDepthOffIsFail(NumbaBackend):
+    """With the depth test off the stencil takes its dpfail op, not dppass: the semi-transparent
+    planar shadow's 'clear the bit on first write' never happens, so shadows double."""
+    name = "planted-shadows-doubled"
+
+    def __init__(self, **options):
+        super().__init__(stencil_depth_off_is_fail=True, **options)
+
+
+class SupersampleHalfSampleOff(NumbaBackend):
+    """Supersampled targets sample at (i + a/k) instead of (i + (a + ½)/k): the grid is off by
+    half a sample (k = 1 is untouched)."""
+    name = "planted-supersample-half-sample-off"
+
+    def __init__(self, **options):
+        super().__init__(sample_shift=0.5, **options)
+
+
 PLANTED = (BottomRightFill, AffineInterpolation, TransposedMatrices, DepthFuncOffByOne,
            NoPhongRenormalize, TruncatedColor, ModelViewNormals, PerspectiveDepth, CoverageEpsilon,
-           UngatedSpecular, SpecularTimesMaterial)
+           UngatedSpecular, SpecularTimesMaterial, FogInverted, PremultipliedAsStraight, StencilIncrWraps,
+           StencilDepthOffIsFail, SupersampleHalfSampleOff)
 
 __all__ = [cls.__name__ for cls in PLANTED] + ["PLANTED"]

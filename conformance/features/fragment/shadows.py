@@ -32,13 +32,15 @@ SEMI_SHADOW = Stencil(test=True, func="equal", ref=1, read_mask=1, dppass="zero"
 SHADE = Blend(enabled=True, src_rgb="src_alpha", dst_rgb="one_minus_src_alpha", src_alpha="zero", dst_alpha="one")
 
 
-def _floor():
-    return b.floor_grid(-2.0, 4.0, -3.0, 3.0, FLOOR_Y, 4, 4)
+def _floor(cells=4):
+    return b.floor_grid(-2.0, 4.0, -3.0, 3.0, FLOOR_Y, cells, cells)
 
 
 def _caster(kind, centre, size, angle):
-    """A cube or a tetrahedron-ish pyramid above the floor, as (mesh, model)."""
+    """A cube, a pyramid or a card (one triangle, tilted) above the floor, as (mesh, model)."""
     model = g.scale(size) @ g.rotate_y(angle) @ g.translate(centre)
+    if kind == "card":
+        return b.mesh([(-0.8, 0.0, -0.5), (0.8, 0.2, -0.4), (0.0, -0.2, 0.7)], [b.MAGENTA] * 3), model
     if kind == "cube":
         return b.cube_mesh(face_colors=[b.palette(k) for k in range(6)]), model
     pts = [(-0.6, -0.5, -0.4), (0.6, -0.5, -0.4), (0.0, -0.5, 0.6), (0.0, 0.6, 0.0)]
@@ -46,10 +48,11 @@ def _caster(kind, centre, size, angle):
     return b.mesh(pts, [b.ORANGE, b.CYAN, b.VIOLET, b.LIME], indices=idx), model
 
 
-def shadow_scene(size, casters, light, *, semi, fid="shadow.planar", name=None, alpha=0.5):
-    """The two passes for `casters` (list of (mesh, model)) and `light` = (x, y, z, w)."""
-    first = [b.make_draw(_floor(), stencil=RECEIVER)]
-    first += [b.make_draw(m, model=model, cull="back", stencil=OTHERS) for m, model in casters]
+def shadow_scene(size, casters, light, *, semi, fid="shadow.planar", name=None, alpha=0.5, floor_cells=4):
+    """The two passes for `casters` (list of (mesh, model, cull)) and `light` = (x, y, z, w)."""
+    first = [b.make_draw(_floor(floor_cells), stencil=RECEIVER)]
+    first += [b.make_draw(m, model=model, cull="none" if len(m.positions) == 3 else "back", stencil=OTHERS)
+              for m, model in casters]
     S = g.planar_shadow(FLOOR_PLANE, light)
     colour = (0.0, 0.0, 0.0, alpha if semi else 1.0)
     second = []
@@ -73,6 +76,7 @@ DIRECTIONAL = (0.5, 1.0, -0.3, 0.0)               # towards the light
 def planar_directed(size):
     out = []
     cube = _caster("cube", (0.0, 0.0, 0.6), 0.8, 0.5)
+    cards = [_caster("card", (0.2, 0.5, 0.8), 1.0, 0.3), _caster("card", (-0.1, -0.1, 1.0), 1.1, -0.4)]
     pyramid = _caster("pyramid", (-1.0, -0.2, 1.6), 0.9, 0.2)
     for light_name, light in (("point", POINT), ("directional", DIRECTIONAL)):
         for semi in (False, True):
@@ -81,6 +85,9 @@ def planar_directed(size):
             out.append((name, shadow_scene(size, [cube], light, semi=semi, name=name)))
             name = f"two_casters_overlapping_{light_name}_{kind}"
             out.append((name, shadow_scene(size, [cube, pyramid], light, semi=semi, name=name)))
+    for semi in (False, True):
+        name = f"two_cards_{'semi' if semi else 'opaque'}"
+        out.append((name, shadow_scene(size, cards, POINT, semi=semi, name=name)))
     # a caster whose shadow falls partly off the receiver: clipped by the stencil, not the floor
     edge = _caster("cube", (2.4, 0.0, 3.2), 0.9, 0.3)
     out.append(("shadow_off_the_receiver", shadow_scene(size, [edge], POINT, semi=True, name="shadow_off_the_receiver")))
@@ -89,15 +96,16 @@ def planar_directed(size):
 
 @st.composite
 def planar_strategy(draw, size):
-    """1–2 casters (cube or pyramid) at drawn places above the floor, a point light above them
-    or a directional light from above, opaque or semi-transparent; shrinks to one caster."""
+    """1–2 casters (a one-triangle card, a pyramid or a cube) at drawn places above a
+    two-triangle floor, a point light above them or a directional light from above, opaque or
+    semi-transparent; shrinks to two cards whose shadows overlap (where doubling shows)."""
     casters = []
     for _ in range(draw(st.integers(1, 2))):
-        kind = draw(st.sampled_from(["pyramid", "cube"]))
+        kind = draw(st.sampled_from(["card", "pyramid", "cube"]))
         centre = (draw(floats(-1.5, 1.5)), draw(floats(-0.3, 0.8)), draw(floats(-0.5, 2.5)))
         casters.append(_caster(kind, centre, draw(floats(0.4, 0.9)), draw(floats(-math.pi, math.pi))))
     if draw(st.booleans()):
         light = (draw(floats(-2.0, 2.0)), draw(floats(3.0, 6.0)), draw(floats(-1.0, 2.0)), 1.0)
     else:
         light = (draw(floats(-0.8, 0.8)), 1.0, draw(floats(-0.8, 0.8)), 0.0)
-    return shadow_scene(size, casters, light, semi=draw(st.booleans()), alpha=draw(floats(0.2, 0.8)))
+    return shadow_scene(size, casters, light, semi=draw(st.booleans()), alpha=draw(floats(0.2, 0.8)), floor_cells=1)

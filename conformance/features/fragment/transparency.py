@@ -75,9 +75,9 @@ def alpha_directed(size):
     for fmt in ("rgba8", "rgba32f"):
         sub = Blend(enabled=True, src_rgb="one", dst_rgb="one", equation_rgb="reverse_subtract",
                     src_alpha="one", dst_alpha="zero")
-        draws = [_layer(-0.9, -0.9, 0.9, 0.9, 0.5, (0.8, 0.8, 0.8, 1.0), None),
-                 _layer(-0.9, -0.9, 0.9, 0.9, 0.5, (0.8, 0.5, 0.1, 1.0), ADD),
-                 _layer(-0.6, -0.6, 0.6, 0.6, 0.5, (0.9, 0.9, 0.9, 1.0), sub)]
+        draws = [_layer(-0.9, -0.9, 0.9, 0.9, 0.5, (0.8, 0.8, 0.8, 1.0), None, depth_test=False),
+                 _layer(-0.9, -0.9, 0.9, 0.9, 0.5, (0.8, 0.5, 0.1, 1.0), ADD, depth_test=False),
+                 _layer(-0.6, -0.6, 0.6, 0.6, 0.5, (0.9, 0.9, 0.9, 1.0), sub, depth_test=False)]
         out.append((f"add_then_subtract_{fmt}", _target_scene(size, draws, fid, f"add_then_subtract_{fmt}", fmt)))
     # a gradient of alpha across a quad: the blend follows the interpolated alpha
     ramp = b.quad_mesh([(-0.9, -0.5, 0.5), (0.9, -0.5, 0.5), (0.9, 0.5, 0.5), (-0.9, 0.5, 0.5)],
