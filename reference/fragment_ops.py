@@ -58,7 +58,7 @@ def stencil_op(op, s, ref):
 
 
 def _factor(code, S, D, Cc):
-    """The (4, ...) blend factor of OpenGL's table for factor `code` (GL 4.5 Table 17.2)."""
+    """The (4, ...) blend factor of OpenGL's table for factor `code` (OpenGL's table of blend factors)."""
     one = jnp.ones_like(S)
     a = lambda x: jnp.broadcast_to(x[3:4], S.shape)
     cc = jnp.broadcast_to(Cc.reshape((4,) + (1,) * (S.ndim - 1)), S.shape)

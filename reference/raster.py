@@ -214,7 +214,7 @@ def _fold_window(env, t, setup, xs, ys, state):
             out, ws, wd = fragment_ops.blend(col, D, t["bf"], t["beq"], t["bcol"])
             sD = sens_c + env["color_step"] * fragment_ops.near_rounding(color, sens_c + env["shade_err"], env["rgba8"])
             # + one step: an RGBA8 blender may round the source colour and each product to 8 bits
-            # (GL 4.5 §17.3.6: "precision no lower than the destination's"), docs/spec.md
+            # (GL 4.5 core §17.3, Blending: "precision no lower than the destination's"), docs/spec.md
             return out, ws * scol + wd * sD + env["color_step"]
 
         out, sout = lax.cond(t["blend"], blended, lambda: (col, scol))

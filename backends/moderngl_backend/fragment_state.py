@@ -1,5 +1,5 @@
 """The fragment family's fixed-function GL state for one draw: blending and the stencil test
-(GL 4.5 §17.3.6 and §17.3.5), set through rawgl because moderngl has no stencil API and no
+(GL 4.5 core §17.3, "Blending" and "Stencil Test"), set through rawgl because moderngl has no stencil API and no
 names for the constant-colour factors. Fog and the alpha test live in the GLSL
 (glsl_fragment.py); the accumulation buffer in accum.py."""
 from __future__ import annotations
