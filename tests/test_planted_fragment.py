@@ -1,10 +1,12 @@
 """Detection power for the fragment family: each planted bug (backends/numba_backend/planted.py)
 is caught (fail) by the feature it breaks, the features it does not touch still pass, and where
-a generated example caught it, the shrunk scene has at most two primitives per pass.
+a generated example caught it, the shrunk scene is small in every pass: at most six triangles
+(a planar shadow's two-triangle receiver and a caster of up to four; a blend's one-band backdrop
+and a layer).
 
-A primitive is a triangle or a two-triangle quad; the stencil read-out pass (a fixed pass of
-full-window quads that shows the stencil buffer, features/fragment/stencil.py) is instrumentation
-and not counted. Runs at 32×32 to keep the family's multipass scenes quick.
+The stencil read-out pass (a fixed pass of full-window quads that shows the stencil buffer,
+features/fragment/stencil.py) is instrumentation and not counted. Runs at 32×32 to keep the
+family's multipass scenes quick.
 """
 import json
 
@@ -15,7 +17,7 @@ from conformance.contract.scene import load_scene
 from tests.conftest import load_summary, run_cli
 
 NUMBA = "backends.numba_backend.planted:"
-MAX_TRIANGLES_PER_PASS = 4
+MAX_TRIANGLES_PER_PASS = 6
 
 # planted class -> (features that must catch it, features it must not disturb)
 CASES = {

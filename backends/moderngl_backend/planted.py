@@ -40,6 +40,13 @@ class SpecularTimesMaterialGL(ModernglBackend):
     PLANTED = ("specular-times-material",)
 
 
-PLANTED = (TruncatedColorGL, ModelViewNormalsGL, PerspectiveDepthGL, UngatedSpecularGL, SpecularTimesMaterialGL)
+class FogInvertedGL(ModernglBackend):
+    """The generated fog applies 1 − f instead of f."""
+    name = "planted-gl-fog-inverted"
+    PLANTED = ("fog-inverted",)
+
+
+PLANTED = (TruncatedColorGL, ModelViewNormalsGL, PerspectiveDepthGL, UngatedSpecularGL, SpecularTimesMaterialGL,
+           FogInvertedGL)
 
 __all__ = [cls.__name__ for cls in PLANTED] + ["PLANTED"]

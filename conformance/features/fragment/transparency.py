@@ -24,12 +24,13 @@ ADD = Blend(enabled=True, src_rgb="one", dst_rgb="one", src_alpha="one", dst_alp
 PERSPECTIVE = g.perspective(50 * b.DEG, 1.0, 1.0, 20.0)
 
 
-def _background(z=0.9):
-    """A backdrop with four coloured bands, so every factor of the destination matters."""
+def _background(z=0.9, bands=4):
+    """A backdrop of coloured bands (alphas 0.6–0.9), so every factor of the destination matters."""
     draws = []
-    for k in range(4):
-        x0 = -1 + k * 0.5
-        draws.append(b.make_draw(b.rect_mesh(x0, -1, x0 + 0.5, 1, z, b.shade_of(b.palette(k), 0.9)[:3] + (0.6 + 0.1 * k,))))
+    for k in range(bands):
+        x0 = -1 + k * 2.0 / bands
+        draws.append(b.make_draw(b.rect_mesh(x0, -1, x0 + 2.0 / bands, 1, z,
+                                             b.shade_of(b.palette(k), 0.9)[:3] + (0.6 + 0.1 * k,))))
     return draws
 
 
@@ -154,7 +155,8 @@ def sorted_directed(size):
 @st.composite
 def _layers_scene(draw, size, fid, blend_of, premultiply=False, sort=False):
     """A backdrop and 1–3 semi-transparent surfaces (triangle or quad, first a triangle after
-    shrinking) with drawn colours, alphas, depths and blend state."""
+    shrinking) with drawn colours, alphas, depths and blend state, over a backdrop of 1–4 bands
+    (one band after shrinking)."""
     fmt = draw(st.sampled_from(["rgba8", "rgba8", "rgba32f"]))
     layers = []
     for i in range(draw(st.integers(1, 3))):
@@ -169,7 +171,8 @@ def _layers_scene(draw, size, fid, blend_of, premultiply=False, sort=False):
         layers.append((z, mesh, draw(blend_of)))
     if sort:
         layers.sort(key=lambda l: -l[0])
-    draws = _background() + [b.make_draw(m, blend=bl, depth_write=not sort) for _, m, bl in layers]
+    draws = _background(bands=draw(st.integers(1, 4))) + [b.make_draw(m, blend=bl, depth_write=not sort)
+                                                          for _, m, bl in layers]
     return b.make_passes_scene(size, [b.make_pass(draws)], color_format=fmt, meta=b.meta(fid))
 
 
