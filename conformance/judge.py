@@ -326,6 +326,9 @@ def judge(expectation: Expectation, frame: Frame, policy: Policy | None = None) 
         "max_abs": float(error_map.max()),
         "mean_abs": float(error_map.mean()),
     }
+    area = (expectation.info or {}).get("area_coverage")
+    if area:       # the reference's k×k sample coverage against the exact area (supersampled scenes)
+        metrics["coverage_grid_error"] = area["mean_abs"]
     clean = np.where(finite, got, 0.0)
     metrics["ssim"] = ssim(ideal[..., :3], clean[..., :3])
     metrics["psnr"] = psnr(ideal[..., :3], clean[..., :3])

@@ -14,7 +14,7 @@ import numpy as np
 from conformance.contract.precision import Precision
 from conformance.contract.scene import Scene
 
-from . import ambiguity, quantize, raster
+from . import ambiguity, area_coverage, quantize, raster
 from conformance.contract.expectation import Expectation
 from .triangle_setup import SnapModel, bucket, build_table, pad_rows
 
@@ -142,6 +142,8 @@ def render(scene: Scene, precision: Precision | None = None) -> Expectation:
         "exact_triangles": int(np.count_nonzero(table["valid"] & (table["delta"] == 0))),
         "time_s": t_end - t0, "setup_s": t_setup - t0, "raster_s": t_raster - t_setup,
     }
+    if k > 1:      # how close the k×k grid's coverage gets to the exact area (aa.supersample)
+        info["area_coverage"] = area_coverage.grid_error(scene)
     # A supersampled RGBA8 backend rounds every sample before the resolve (an RGBA8 multisample
     # surface stores its samples), so the rounding of the exact mean decides nothing there: no
     # exact colour, no bias check.

@@ -43,7 +43,7 @@ def supersample_directed(size):
                    for i in range(16)]
         add("fine_stripes", stripes)
         add("rotated_cube_perspective", [b.make_draw(b.cube_mesh(), model=g.rotate_y(0.5) @ g.rotate_x(0.4)
-                                                     @ g.translate((0, 0, 3.0)))],
+                                                     @ g.translate((0, 0, 3.0)), cull="back")],
             projection=g.perspective(50 * b.DEG, 1.0, 1.0, 10.0))
     return out
 
