@@ -567,7 +567,8 @@ if pytest is not None and __name__ != "__main__":
         from backends.moderngl_backend import glsl
         for name in glsl.PLANTED:
             for shading in ("unlit", "gouraud", "phong"):
-                key = glsl.ProgramKey(shading=shading, lights=("point",) if shading != "unlit" else ())
+                key = glsl.ProgramKey(shading=shading, lights=("point",) if shading != "unlit" else (),
+                                      fog="linear" if name == "fog-inverted" else "none")
                 base = glsl.sources(key)
                 bug = glsl.sources(glsl.ProgramKey(**{**key.__dict__, "planted": (name,)}))
                 lit_only = name in ("modelview-normals", "ungated-specular", "specular-times-material")
