@@ -49,6 +49,24 @@ def compare(func, d, m, beta):
     ])
 
 
+def alpha_compare(func, d, m, beta):
+    """The alpha test `alpha FUNC ref`, d = alpha − ref, decided with margin m = beta·margin like
+    `compare`, except that a tie is no tie here: within the margin `equal` may also fail and
+    `notequal` may also pass (an implementation may round both sides to 8 bits, or not)."""
+    am = jnp.abs(m)
+    near = jnp.abs(d) <= am
+    return lax.switch(func, [
+        lambda: jnp.zeros_like(d, dtype=bool),
+        lambda: d < m,
+        lambda: jnp.where(beta > 0, near, jnp.where(beta < 0, False, d == 0)),
+        lambda: d <= m,
+        lambda: d > -m,
+        lambda: jnp.where(beta > 0, True, jnp.where(beta < 0, ~near, d != 0)),
+        lambda: d >= -m,
+        lambda: jnp.ones_like(d, dtype=bool),
+    ])
+
+
 def stencil_op(op, s, ref):
     """Every stencil operation of the contract at once, selected per sample by op (int array)."""
     options = jnp.stack([s, jnp.zeros_like(s), jnp.full_like(s, ref), jnp.minimum(s + 1, 255),

@@ -200,7 +200,7 @@ def _fold_window(env, t, setup, xs, ys, state):
         bk = env["beta"][:, None, None]
         # alpha test against the reference value; candidates 9 and 10 decide it with the margin
         # of an 8-bit rounding of either side (in favour of, against the fragment)
-        live = frag & fragment_ops.compare(t["atf"], col[3] - t["atr"], bk * (env["alpha_margin"] + scol[3]), bk)
+        live = frag & fragment_ops.alpha_compare(t["atf"], col[3] - t["atr"], bk * (env["alpha_margin"] + scol[3]), bk)
         s_ok = ~t["st"] | fragment_ops.compare(t["sf"], ((t["sref"] & t["srm"]) - (sten & t["srm"])) * 1.0, 0.0, 0.0)
         z_ok = ~t["test"] | _depth_pass(t["func"], dq_in - dq, beta * margin, beta)
         ok = live & s_ok & z_ok
