@@ -51,3 +51,19 @@ def test_planted_fragment_bug_is_caught_by_its_feature(planted, tmp_path):
             scene = load_scene(out / r["artefacts"]["scene"])
             counts = [sum(d.mesh.triangle_count for d in p.draws) for p in scene.passes if not _is_readout(p)]
             assert max(counts) <= MAX_TRIANGLES_PER_PASS, (r["feature"], counts)
+
+
+def test_planted_gl_fog_inverted_is_caught_on_llvmpipe(tmp_path):
+    """The same bug in the generated GLSL, on a real driver (backends/moderngl_backend/planted.py)."""
+    from backends.base import BackendUnavailable
+    from backends.moderngl_backend import ModernglBackend
+    try:
+        ModernglBackend(driver="llvmpipe").close()
+    except BackendUnavailable as exc:
+        pytest.skip(str(exc))
+    out = tmp_path / "run"
+    assert run_cli("run", "--backend", "backends.moderngl_backend.planted:FogInvertedGL", "--driver", "llvmpipe",
+                   "--features", "fog.linear,blend.alpha", "--examples", 5, "--seed", 1, "--size", 32,
+                   "--out", out, "--quiet") == 1
+    rows = {r["feature"]: r for r in load_summary(out)["rows"]}
+    assert rows["fog.linear"]["status"] == "fail" and rows["blend.alpha"]["status"] in ("pass", "warn")
