@@ -486,7 +486,9 @@ class ModernglBackend:
             color = raw.reshape(height, width, 4).astype(np.float32) / np.float32(255.0)
         else:
             raw = np.frombuffer(fbo.read(components=4, dtype="f4"), dtype=np.float32)
-            color = np.clip(raw.reshape(height, width, 4), 0.0, 1.0)   # a float target holds any value
+            color = raw.reshape(height, width, 4).copy()
+            if target.supersample == 1:        # a float target holds any value; read back clamped
+                color = np.clip(color, 0.0, 1.0)
         color = np.ascontiguousarray(color[rows])
         depth = stencil = None
         if has_depth:
@@ -526,7 +528,7 @@ class ModernglBackend:
         if target.color_format == "rgba8":
             resolved = (np.rint(mean * 255.0) / 255.0).astype(np.float32)
         else:
-            resolved = mean.astype(np.float32)
+            resolved = np.clip(mean, 0.0, 1.0).astype(np.float32)   # the resolve of the stored values
         c = k // 2
         if depth is not None:
             depth = np.ascontiguousarray(depth.reshape(h, k, w, k)[:, c, :, c])
