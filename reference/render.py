@@ -14,7 +14,7 @@ import numpy as np
 from conformance.contract.precision import Precision
 from conformance.contract.scene import Scene
 
-from . import ambiguity, quantize, raster
+from . import ambiguity, area_coverage, quantize, raster
 from conformance.contract.expectation import Expectation
 from .triangle_setup import SnapModel, bucket, build_table, pad_rows
 
@@ -73,6 +73,13 @@ def render(scene: Scene, precision: Precision | None = None, ties: str = "top-le
                                       8.0 * 2.0 ** -precision.vertex_mantissa_bits)),
         "sens_delta": np.float64(snap.delta),
         "eps": np.float64(2.0 ** -precision.vertex_mantissa_bits),
+        # fragment operations (fragment_ops): what the colour buffer stores, the declared
+        # shading error, the alpha test's rounding margin (one step of the declared colour bits)
+        "rgba8": np.bool_(target.color_format == "rgba8"),
+        "color_step": np.float64(quantize.color_step(target.color_format) or 0.0),
+        "shade_err": np.float64(precision.shading_ulps / 2.0 ** precision.color_bits),
+        "alpha_margin": np.float64(1.0 / 2.0 ** precision.color_bits),
+        "clear_stencil": np.int32(target.clear_stencil),
     }
 
     th, tw = _tile_side(Hs), _tile_side(Ws)
@@ -87,7 +94,8 @@ def render(scene: Scene, precision: Precision | None = None, ties: str = "top-le
         lo_y, hi_y = (y0 + 0.5) / k, (y0 + th - 0.5) / k
         hit = ((box[:, 0] - pad <= hi_x) & (box[:, 1] + pad >= lo_x)
                & (box[:, 2] - pad <= hi_y) & (box[:, 3] + pad >= lo_y) & table["valid"])
-        keep.append(np.flatnonzero(hit | table["clear_c"] | table["clear_d"]))
+        keep.append(np.flatnonzero(hit | table["clear_c"] | table["clear_d"] | table["clear_s"]
+                                   | np.any(table["acc_op"] > 0, axis=1)))
     size = bucket(max(len(i) for i in keep))
 
     Kc = ambiguity.N_CANDIDATES
@@ -95,10 +103,12 @@ def render(scene: Scene, precision: Precision | None = None, ties: str = "top-le
     depth_s = np.empty((Kc, Hs + th, Ws + tw))
     sens_cs = np.empty((1, Hs + th, Ws + tw, 4))
     sens_ds = np.empty((1, Hs + th, Ws + tw))
+    stencil_s = np.empty((Hs + th, Ws + tw), dtype=np.uint8)
     for (y0, x0), index in zip(tiles, keep):
         rows = pad_rows(table, index, size)
         out = raster.tile_program(rows, dict(env, x0=np.float64(x0), y0=np.float64(y0)), th=th, tw=tw)
-        c, d, sc, sd = (np.asarray(o) for o in out)
+        c, d, sc, sd, sten = (np.asarray(o) for o in out)
+        stencil_s[y0:y0 + th, x0:x0 + tw] = sten
         color_s[:, y0:y0 + th, x0:x0 + tw] = c.transpose(1, 2, 3, 0)
         depth_s[:, y0:y0 + th, x0:x0 + tw] = d
         sens_cs[0, y0:y0 + th, x0:x0 + tw] = sc.transpose(1, 2, 0)
@@ -121,7 +131,8 @@ def render(scene: Scene, precision: Precision | None = None, ties: str = "top-le
         depth = depth_c[0]
         tol_d = ambiguity.depth_tolerance(depth, resolve(sens_ds)[0], fmt, precision)
         amb = amb | ambiguity.disagreement(depth_c, tol_d)
-    stencil = (np.full((H, W), target.clear_stencil, dtype=np.uint8) if target.stencil_bits else None)
+    # the stencil of each pixel's centre sample (k odd; supersampled stencil is not judged)
+    stencil = (np.ascontiguousarray(stencil_s[k // 2:Hs:k, k // 2:Ws:k]) if target.stencil_bits else None)
     for a in (colors, exact, tol_c, depth_c, tol_d):
         if a is not None and not np.all(np.isfinite(a)):
             raise FloatingPointError("reference produced a non-finite value")   # a bug, never data
@@ -135,6 +146,8 @@ def render(scene: Scene, precision: Precision | None = None, ties: str = "top-le
         "exact_triangles": int(np.count_nonzero(table["valid"] & (table["delta"] == 0))),
         "time_s": t_end - t0, "setup_s": t_setup - t0, "raster_s": t_raster - t_setup,
     }
+    if k > 1:      # how close the k×k grid's coverage gets to the exact area (aa.supersample)
+        info["area_coverage"] = area_coverage.grid_error(scene)
     # A supersampled RGBA8 backend rounds every sample before the resolve (an RGBA8 multisample
     # surface stores its samples), so the rounding of the exact mean decides nothing there: no
     # exact colour, no bias check.
