@@ -29,6 +29,9 @@ class Precision:
     depth_ulps: float = 2.0
     derivative: str = "quad"
     depth_formats: tuple = ("d16", "d24", "d32f")
+    lod_bits: int = 8
+    uv_subtexel_bits: int = 8
+    filter_weight_bits: int = 8
 
     def to_dict(self) -> dict:
         return asdict(self)

@@ -239,6 +239,8 @@ class Mesh:
     colors: Any = None
     indices: Any = None
     topology: str = "triangles"
+    uvs: Any = None
+    uvw: Any = None
 
     def _validate(self, path):
         s = object.__setattr__
@@ -262,6 +264,8 @@ class Mesh:
             if (self.colors < 0).any() or (self.colors > 1).any():
                 raise SceneError(f"{path}.colors", "components must lie in [0, 1]")
         _choice(f"{path}.topology", self.topology, TOPOLOGIES)
+        for name, arr in _texture.validate_mesh_coords(path, self).items():
+            s(self, name, arr)
         if self.indices is not None:
             raw = np.asarray(self.indices, dtype=object).ravel() if not isinstance(self.indices, np.ndarray) else self.indices.ravel()
             for i, v in enumerate(raw):
@@ -321,6 +325,7 @@ class Draw:
     material: Material = field(default_factory=Material)
     shading: str = "unlit"
     state: RenderState = field(default_factory=RenderState)
+    stages: tuple = ()
 
     def _validate(self, path):
         if not isinstance(self.mesh, Mesh):
@@ -382,11 +387,14 @@ class Scene:
     passes: tuple = ()
     nodes: tuple = ()
     meta: dict = field(default_factory=dict)
+    textures: tuple = ()
 
     def __post_init__(self):
         if not isinstance(self.target, Target):
             raise SceneError("target", "expected a target")
         self.target._validate("target")
+        object.__setattr__(self, "textures", _tuple_of("textures", self.textures, _texture.Texture))
+        textures = _texture.validate_textures(self.textures)
         object.__setattr__(self, "nodes", _tuple_of("nodes", self.nodes, Node))
         names = {}
         for i, node in enumerate(self.nodes):
@@ -405,6 +413,8 @@ class Scene:
             p._validate(f"passes[{i}]")
             for j, d in enumerate(p.draws):
                 self._check_node_path(f"passes[{i}].draws[{j}].node", d.node, names)
+                object.__setattr__(d, "stages", _texture.validate_stages(
+                    f"passes[{i}].draws[{j}].stages", d.stages, d.mesh, textures))
         if not isinstance(self.meta, dict):
             raise SceneError("meta", "expected an object")
 
@@ -420,6 +430,10 @@ class Scene:
 
     def triangle_count(self) -> int:
         return sum(d.mesh.triangle_count for p in self.passes for d in p.draws)
+
+    def texture(self, name: str):
+        """The scene texture called `name` (validation guarantees every sampler's exists)."""
+        return next(t for t in self.textures if t.name == name)
 
     def node(self, name: str) -> Node:
         return next(n for n in self.nodes if n.name == name)
@@ -512,17 +526,26 @@ _NESTED = {  # field name -> (dataclass, is a list)
     "material": (Material, False), "state": (RenderState, False),
 }
 
+# Fields added after conformance-scene/1 first shipped: left out of the JSON (and so of the
+# content hash) while they hold their default, so older files and hashes stay valid.
+_OPTIONAL = {"textures": (), "stages": (), "uvs": None, "uvw": None}
+
 
 def _to_plain(obj):
     if isinstance(obj, np.ndarray):
         return obj.tolist()
     if hasattr(obj, "__dataclass_fields__"):
-        return {f.name: _to_plain(getattr(obj, f.name)) for f in fields(obj)}
+        return {f.name: _to_plain(getattr(obj, f.name)) for f in fields(obj)
+                if not (f.name in _OPTIONAL and _is_default(getattr(obj, f.name), _OPTIONAL[f.name]))}
     if isinstance(obj, (tuple, list)):
         return [_to_plain(v) for v in obj]
     if isinstance(obj, np.generic):
         return obj.item()
     return obj
+
+
+def _is_default(value, default):
+    return value is None if default is None else (isinstance(value, tuple) and len(value) == 0)
 
 
 def _from_plain(cls, data, path):
@@ -536,7 +559,7 @@ def _from_plain(cls, data, path):
     kwargs = {}
     for name, value in data.items():
         sub = f"{path}.{name}" if path else name
-        if name in _NESTED and cls is not Scene or (cls is Scene and name in ("target", "passes", "nodes")):
+        if name in _NESTED and cls is not Scene or (cls is Scene and name in ("target", "passes", "nodes", "textures")):
             kind, many = _NESTED[name]
             if many:
                 if not isinstance(value, list):
@@ -544,9 +567,15 @@ def _from_plain(cls, data, path):
                 value = tuple(_from_plain(kind, v, f"{sub}[{i}]") for i, v in enumerate(value))
             else:
                 value = _from_plain(kind, value, sub)
-        elif name in ("node", "clear", "children") and isinstance(value, list):
+        elif name in ("node", "clear", "children", "size", "wrap") and isinstance(value, list):
             value = tuple(value)
         kwargs[name] = value
     if cls is Scene:
         return Scene(**kwargs)
     return cls(**kwargs)
+
+
+from . import texture as _texture  # noqa: E402  (texture.py builds on the helpers above)
+
+_NESTED.update({"textures": (_texture.Texture, True), "stages": (_texture.TextureStage, True),
+                "sampler": (_texture.Sampler, False)})
