@@ -14,7 +14,7 @@ import numpy as np
 from conformance.contract.precision import Precision
 from conformance.contract.scene import Scene
 
-from . import ambiguity, quantize, raster
+from . import ambiguity, quantize, raster, texture
 from conformance.contract.expectation import Expectation
 from .triangle_setup import SnapModel, bucket, build_table, pad_rows
 
@@ -41,6 +41,13 @@ def _tiles(total: int, size: int):
 
 def render(scene: Scene, precision: Precision | None = None) -> Expectation:
     precision = precision or Precision()
+    if texture.has_texturing(scene):
+        return texture.render(scene, precision, _render_plain)
+    return _render_plain(scene, precision)
+
+
+def _render_plain(scene: Scene, precision: Precision) -> Expectation:
+    """The texture-free pipeline (texture.py builds textured scenes on two of these)."""
     t0 = time.perf_counter()
     target = scene.target
     k = target.supersample

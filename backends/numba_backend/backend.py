@@ -24,23 +24,26 @@ from conformance.contract.scene import (CULL_MODES, DEPTH_FUNCS, SHADINGS, TOPOL
                                Mesh, Node, Pass, RenderState, Scene, Target)
 
 from . import kernels as K
+from . import texture as T
 
 CAPABILITIES = frozenset({
     "mesh.triangles", "mesh.strip", "mesh.fan", "transform.affine", "transform.view",
     "scenegraph.hierarchy", "projection.orthographic", "projection.perspective", "clip.frustum",
     "raster.coverage", "raster.interpolation", "depth.test", "depth.precision", "light.phong",
     "shade.flat", "shade.gouraud", "shade.phong", "aa.supersample", "robust.degenerate", "robust.extreme",
+    "texture.nearest", "texture.bilinear", "texture.wrap", "texture.mipmap", "texture.anisotropic",
+    "texture.ripmap", "texture.sat", "texture.volume", "texture.procedural", "texture.combine",
 })
 
 # The fields of the Scene contract this renderer understands; any other field (a later
 # family's) with a non-default value makes render() raise Unsupported instead of guessing.
 _KNOWN_FIELDS = {
-    Scene: {"target", "passes", "nodes", "meta"},
+    Scene: {"target", "passes", "nodes", "meta", "textures"},
     Target: {"width", "height", "color_format", "depth_format", "depth_mode", "w_range",
              "stencil_bits", "supersample", "clear_color", "clear_depth", "clear_stencil"},
     Pass: {"view", "projection", "lights", "draws", "clear"},
-    Draw: {"mesh", "model", "node", "material", "shading", "state"},
-    Mesh: {"positions", "normals", "colors", "indices", "topology"},
+    Draw: {"mesh", "model", "node", "material", "shading", "state", "stages"},
+    Mesh: {"positions", "normals", "colors", "indices", "topology", "uvs", "uvw"},
     Material: {"color", "ka", "kd", "ks", "shininess"},
     RenderState: {"depth_test", "depth_func", "depth_write", "cull"},
     Light: {"type", "color", "direction", "position"},
@@ -96,7 +99,8 @@ class NumbaBackend:
                  phong_renormalize: bool = True, color_rounding: str = "nearest",
                  normal_matrix: str = "inverse-transpose", depth_interpolation: str = "window",
                  coverage_epsilon: float = 0.0, specular_gate: bool = True,
-                 specular_color: str = "light", warm_up: bool = True, **options):
+                 specular_color: str = "light", texture_bugs: T.Config = T.Config(),
+                 warm_up: bool = True, **options):
         _choose("fill_rule", fill_rule, ("top-left", "bottom-right"))
         _choose("interpolation", interpolation, ("perspective", "affine"))
         _choose("color_rounding", color_rounding, ("nearest", "truncate"))
@@ -121,6 +125,7 @@ class NumbaBackend:
                          ("greater", "gequal"), ("gequal", "greater")):
                 self._func_map[DEPTH_FUNCS.index(a)] = DEPTH_FUNCS.index(b)
         self._renorm = 1 if phong_renormalize else 0
+        self._texture_bugs = texture_bugs
         self._options = dict(options)
         self.compile_seconds = 0.0
         if warm_up and not NumbaBackend._warmed:
@@ -152,7 +157,12 @@ class NumbaBackend:
         # subpixel_bits, not to this number.
         return Precision(subpixel_bits=K.SUBPIXEL_BITS, vertex_mantissa_bits=24, color_bits=8,
                          shading_ulps=1.0, depth_ulps=4.0, derivative="quad",
-                         depth_formats=("d16", "d24", "d32f"))
+                         depth_formats=("d16", "d24", "d32f"),
+                         # texture lookups are float32 end to end: LOD, coordinates and blend
+                         # weights all carry far more than 12 fractional bits at the texture
+                         # sizes the contract allows; 12 is declared to keep margin for float32
+                         # coordinates of large repeat counts
+                         lod_bits=12, uv_subtexel_bits=12, filter_weight_bits=12)
 
     def close(self) -> None:
         pass
@@ -179,6 +189,8 @@ class NumbaBackend:
                 _check_supported(d.mesh, base + ".mesh")
                 _check_supported(d.material, base + ".material")
                 _check_supported(d.state, base + ".state")
+        if any(d.stages for p in scene.passes for d in p.draws):
+            return T.render_textured(self, scene, self._texture_bugs, self.render)
 
         tg = scene.target
         if tg.color_format not in _KNOWN_COLOR:
@@ -280,6 +292,16 @@ class NumbaBackend:
                 w = ph[3]
                 out[i, 4:7] = ph[:3] / w if (w != 0 and w != 1) else ph[:3]
         return out
+
+    def clip_positions(self, scene, pas, d) -> np.ndarray:
+        """(N, 4) float32 clip coordinates of a draw's vertices, as the vertex stage makes them."""
+        pos = np.asarray(d.mesh.positions, dtype=F32)
+        if pos.shape[1] == 3:
+            pos = np.concatenate([pos, np.ones((pos.shape[0], 1), F32)], axis=1)
+        world = self._mat(d.model)
+        for m in scene.node_matrices(d):
+            world = world @ self._mat(m)
+        return pos @ (world @ self._mat(pas.view)) @ self._mat(pas.projection)
 
     def _geometry(self, scene, d, view, proj, mat, lights, ws, hs):
         mesh = d.mesh

@@ -224,6 +224,8 @@ class TextureStage:
             raise SceneError(f"{path}.coords", "'uv' needs mesh.uvs")
         if self.coords == "uvw" and mesh.uvw is None:
             raise SceneError(f"{path}.coords", "'uvw' needs mesh.uvw")
+        if self.coords in ("object", "eye") and mesh.positions.shape[1] != 3:
+            raise SceneError(f"{path}.coords", f"{self.coords!r} positions need (N, 3) mesh positions")
         if self.coords == "uv" and texture.kind != "2d":
             raise SceneError(f"{path}.coords", f"a {texture.kind} texture needs 3 coordinates, not 'uv'")
         needs_mips = self.sampler.mip_filter != "none" or self.sampler.footprint != "mip"
@@ -234,6 +236,9 @@ class TextureStage:
             raise SceneError(f"{path}.sampler.mip_filter", f"texture {texture.name!r} has no mipmaps")
         if self.sampler.footprint != "mip" and texture.kind != "2d":
             raise SceneError(f"{path}.sampler.footprint", f"{self.sampler.footprint} needs a 2d texture")
+        wrap = self.sampler.wrap
+        if self.sampler.footprint == "sat" and (wrap[0] == "clamp") != (wrap[1] == "clamp"):
+            raise SceneError(f"{path}.sampler.wrap", "a summed-area table clamps both s and t or neither")
 
     def coord_count(self) -> int:
         """2 for uv, 3 otherwise (before the transform; renderers keep what the texture needs)."""

@@ -1,0 +1,347 @@
+"""Texture lookups (spec "Texturing"): wrap, nearest/linear, mip chains, anisotropy, ripmaps,
+summed-area tables, 3D textures and procedural patterns, all in float64.
+
+Every function takes `xp` (numpy for speed, jax.numpy where texture.py differentiates a lookup
+with `jax.jvp`) and works on P lookups at once: coordinates (P, n) normalised (texel centres at
+(i + ½)/size), the Jacobian (P, n, 2) of the coordinates with respect to window x and y, and a
+LOD bias (P,) that the tolerance uses to move the level.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from conformance.contract.texture import Sampler, Texture, mip_sizes
+
+PATTERN_CODES = {"checker": 0, "sine": 1, "rings": 2}
+
+
+# ---------------------------------------------------------------- prepared textures
+
+def _box_halve(level: np.ndarray, axes) -> np.ndarray:
+    """One box reduction step along the given spatial axes (size 1 stays): the mean of each pair;
+    an odd size drops its last texel (floor halving, as the chain's sizes do)."""
+    for axis in axes:
+        n = level.shape[axis]
+        if n == 1:
+            continue
+        m = n // 2
+        even = np.take(level, np.arange(0, 2 * m, 2), axis=axis)
+        odd = np.take(level, np.arange(1, 2 * m, 2), axis=axis)
+        level = 0.5 * (even + odd)
+    return level
+
+
+def _store(level: np.ndarray, fmt: str) -> np.ndarray:
+    """A generated level is stored in the texture's own format (rgba8 rounds to 1/255)."""
+    return np.floor(level * 255.0 + 0.5) / 255.0 if fmt == "rgba8" else level.astype(np.float32).astype(np.float64)
+
+
+def mip_chain(texture: Texture) -> list:
+    """Levels 0..q as float64 arrays: given levels as they are, `auto` by 2×2(×2) box reduction."""
+    levels = texture.given_levels()
+    if texture.mipmaps == "auto":
+        axes = (0, 1, 2) if texture.kind == "3d" else (0, 1)
+        for _ in mip_sizes(texture.size)[1:]:
+            levels.append(_store(_box_halve(levels[-1], axes), texture.format))
+    return levels
+
+
+def ripmap_grid(texture: Texture) -> list:
+    """grid[a][b]: the base reduced a times along u and b times along v, stored in the format."""
+    base = texture.base()
+    w, h = texture.size
+    nu, nv = int(math.log2(w)) + 1, int(math.log2(h)) + 1
+    grid, column = [], base
+    for a in range(nu):
+        if a:
+            column = _store(_box_halve(column, (1,)), texture.format)
+        row, level = [], column
+        for b in range(nv):
+            if b:
+                level = _store(_box_halve(level, (0,)), texture.format)
+            row.append(level)
+        grid.append(row)
+    return grid
+
+
+def summed_area(base: np.ndarray) -> np.ndarray:
+    """(h+1, w+1, 4) float64: entry [j, i] is the sum of texels [0, j) × [0, i)."""
+    table = np.zeros((base.shape[0] + 1, base.shape[1] + 1, 4))
+    table[1:, 1:] = base.cumsum(axis=0).cumsum(axis=1)
+    return table
+
+
+def _pad(levels):
+    """Stack levels of different sizes into one array (L, …max sizes…, 4) for gathering."""
+    shape = tuple(max(level.shape[k] for level in levels) for k in range(levels[0].ndim))
+    out = np.zeros((len(levels),) + shape)
+    for i, level in enumerate(levels):
+        out[(i,) + tuple(slice(0, s) for s in level.shape)] = level
+    return out
+
+
+class Prepared:
+    """What lookups of one texture need, built once per render."""
+
+    def __init__(self, texture: Texture, sampler: Sampler):
+        self.texture, self.sampler = texture, sampler
+        self.dims = 3 if texture.kind == "3d" else 2
+        if texture.procedural:
+            return
+        if sampler.footprint == "ripmap":
+            grid = ripmap_grid(texture)
+            self.rip_shape = (len(grid), len(grid[0]))
+            self.levels = _pad([lvl for row in grid for lvl in row])
+            self.sizes = np.array([lvl.shape[1::-1] for row in grid for lvl in row], dtype=np.int64)
+        else:
+            chain = mip_chain(texture) if sampler.mip_filter != "none" else [texture.base()]
+            self.levels = _pad(chain)
+            # sizes per level in (w, h[, d]) order, matching coordinate order (u, v[, w])
+            self.sizes = np.array([lvl.shape[-2::-1] for lvl in chain], dtype=np.int64)
+        if sampler.footprint == "sat":
+            self.sat = summed_area(_periodic(texture.base(), sampler.wrap))
+
+    def array(self, xp, name):
+        """A table as `xp` arrays (jax.numpy ones are made once, for the jvp path)."""
+        if xp is np:
+            return getattr(self, name)
+        key = "_jnp_" + name
+        if not hasattr(self, key):
+            setattr(self, key, xp.asarray(getattr(self, name)))
+        return getattr(self, key)
+
+
+def _periodic(base, wrap):
+    """Mirror wrap is repeat of the texture mirrored once along that axis (period 2n)."""
+    if wrap[0] == "mirror":
+        base = np.concatenate([base, base[:, ::-1]], axis=1)
+    if wrap[1] == "mirror":
+        base = np.concatenate([base, base[::-1]], axis=0)
+    return base
+
+
+# ---------------------------------------------------------------- texel addressing
+
+def wrap_index(xp, i, n, mode):
+    """Texel index i on an axis of n texels under repeat / clamp (to edge) / mirror(ed repeat)."""
+    if mode == "repeat":
+        return xp.mod(i, n)
+    if mode == "clamp":
+        return xp.clip(i, 0, n - 1)
+    j = xp.mod(i, 2 * n)
+    return xp.where(j < n, j, 2 * n - 1 - j)
+
+
+def _fetch(xp, prep, level, idx):
+    """Texels (P, 4) at integer indices idx (list of n arrays, u first) of per-lookup `level`."""
+    levels = prep.array(xp, "levels")
+    if prep.dims == 3:
+        return levels[level, idx[2], idx[1], idx[0]]
+    return levels[level, idx[1], idx[0]]
+
+
+def filter_level(xp, prep, level, coords, filt):
+    """Nearest or (bi/tri)linear lookup in per-lookup `level` (P,) at coords (P, n)."""
+    wrap = prep.sampler.wrap
+    size = prep.sizes[level]                                  # (P, n)
+    n = prep.dims
+    s = [coords[:, k] * size[:, k] for k in range(n)]
+    if filt == "nearest":
+        idx = [wrap_index(xp, xp.floor(s[k]).astype(np.int64), size[:, k], wrap[k]) for k in range(n)]
+        return _fetch(xp, prep, level, idx)
+    base = [xp.floor(s[k] - 0.5) for k in range(n)]
+    frac = [s[k] - 0.5 - base[k] for k in range(n)]
+    base = [b.astype(np.int64) for b in base]
+    out = 0.0
+    for corner in range(1 << n):
+        idx, weight = [], 1.0
+        for k in range(n):
+            bit = (corner >> k) & 1
+            idx.append(wrap_index(xp, base[k] + bit, size[:, k], wrap[k]))
+            weight = weight * (frac[k] if bit else 1.0 - frac[k])
+        out = out + weight[:, None] * _fetch(xp, prep, level, idx)
+    return out
+
+
+# ---------------------------------------------------------------- footprints and levels
+
+def _texel_jacobian(prep, jac):
+    """The Jacobian in level-0 texels: row k scaled by size k."""
+    return jac * prep.sizes[0].astype(np.float64)[None, :, None]
+
+
+def _log2(xp, x):
+    return xp.log2(xp.maximum(x, 1e-300))
+
+
+def _mip_lookup(xp, prep, coords, lam):
+    """GL's level selection and filtering at LOD λ (P,): magnification at λ ≤ 0, else the min
+    filter on level 0 (mip none), the nearest level (⌈λ + ½⌉ − 1) or two levels blended."""
+    s = prep.sampler
+    q = prep.sizes.shape[0] - 1
+    mag = filter_level(xp, prep, xp.zeros(lam.shape, dtype=np.int64), coords, s.mag_filter)
+    if s.mip_filter == "none":
+        minified = filter_level(xp, prep, xp.zeros(lam.shape, dtype=np.int64), coords, s.min_filter)
+    elif s.mip_filter == "nearest":
+        d = xp.clip(xp.ceil(lam + 0.5) - 1.0, 0, q).astype(np.int64)
+        minified = filter_level(xp, prep, d, coords, s.min_filter)
+    else:
+        lc = xp.clip(lam, 0.0, float(q))
+        d1 = xp.floor(lc).astype(np.int64)
+        d2 = xp.minimum(d1 + 1, q)
+        f = (lc - d1)[:, None]
+        minified = ((1.0 - f) * filter_level(xp, prep, d1, coords, s.min_filter)
+                    + f * filter_level(xp, prep, d2, coords, s.min_filter))
+    return xp.where((lam > 0.0)[:, None], minified, mag)
+
+
+def _axis_lengths(xp, jt):
+    return xp.sqrt(xp.sum(jt[:, :, 0] ** 2, axis=1)), xp.sqrt(xp.sum(jt[:, :, 1] ** 2, axis=1))
+
+
+def lookup(xp, prep, coords, jac, bias):
+    """The sampler's colour (P, 4) at coords with footprint Jacobian jac and LOD bias."""
+    s = prep.sampler
+    if prep.texture.procedural:
+        return procedural(xp, prep.texture, coords)
+    jt = _texel_jacobian(prep, jac)
+    if s.footprint == "sat":
+        return _sat_lookup(xp, prep, coords, jt)
+    if s.footprint == "ripmap":
+        return _ripmap_lookup(xp, prep, coords, jt, bias)
+    lx, ly = _axis_lengths(xp, jt)
+    if s.max_anisotropy <= 1.0:
+        return _mip_lookup(xp, prep, coords, _log2(xp, xp.maximum(lx, ly)) + bias)
+    return _anisotropic(xp, prep, coords, jac, lx, ly, bias)
+
+
+def _anisotropic(xp, prep, coords, jac, lx, ly, bias):
+    """The lecture's method: the level for the footprint's shorter axis (raised only when the
+    max anisotropy cannot cover the longer one), N = min(⌈long/short⌉, max) lookups spread evenly
+    along the longer axis, averaged."""
+    cap = math.floor(prep.sampler.max_anisotropy)
+    pmax, pmin = xp.maximum(lx, ly), xp.minimum(lx, ly)
+    ratio = pmax / xp.maximum(pmin, 1e-300)
+    count = xp.clip(xp.ceil(ratio - 1e-9), 1, cap)
+    lam = _log2(xp, xp.maximum(pmin, pmax / cap)) + bias
+    major = xp.where((lx >= ly)[:, None], jac[:, :, 0], jac[:, :, 1])       # (P, n) normalised
+    out = 0.0
+    for i in range(cap):
+        t = (i + 0.5) / count - 0.5
+        inside = (i < count)[:, None]
+        c = coords + xp.where(inside, t[:, None], 0.0) * major
+        out = out + xp.where(inside, _mip_lookup(xp, prep, c, lam), 0.0)
+    return out / count[:, None]
+
+
+def _round_level(xp, lam, q):
+    return xp.clip(xp.ceil(lam + 0.5) - 1.0, 0, q).astype(np.int64)
+
+
+def _ripmap_lookup(xp, prep, coords, jt, bias):
+    """Ripmap: u and v each pick their own reduction from the footprint's extent along that
+    axis, max(|∂s/∂x|, |∂s/∂y|); mip_filter nearest rounds each, linear blends the four levels."""
+    s = prep.sampler
+    na, nb = prep.rip_shape
+    la = _log2(xp, xp.maximum(xp.abs(jt[:, 0, 0]), xp.abs(jt[:, 0, 1]))) + bias
+    lb = _log2(xp, xp.maximum(xp.abs(jt[:, 1, 0]), xp.abs(jt[:, 1, 1]))) + bias
+    filt = xp.where((xp.maximum(la, lb) > 0.0)[:, None], 1.0, 0.0)
+
+    def at(a, b):
+        level = a * nb + b
+        mn = filter_level(xp, prep, level, coords, s.min_filter)
+        mg = filter_level(xp, prep, level, coords, s.mag_filter)
+        return filt * mn + (1.0 - filt) * mg
+
+    if s.mip_filter == "none":
+        zero = xp.zeros(la.shape, dtype=np.int64)
+        return at(zero, zero)
+    if s.mip_filter == "nearest":
+        return at(_round_level(xp, la, na - 1), _round_level(xp, lb, nb - 1))
+    ca, cb = xp.clip(la, 0.0, na - 1.0), xp.clip(lb, 0.0, nb - 1.0)
+    a1, b1 = xp.floor(ca).astype(np.int64), xp.floor(cb).astype(np.int64)
+    a2, b2 = xp.minimum(a1 + 1, na - 1), xp.minimum(b1 + 1, nb - 1)
+    fa, fb = (ca - a1)[:, None], (cb - b1)[:, None]
+    return ((1 - fa) * ((1 - fb) * at(a1, b1) + fb * at(a1, b2))
+            + fa * ((1 - fb) * at(a2, b1) + fb * at(a2, b2)))
+
+
+def _sat_integral(xp, table, x, y, wrap):
+    """∫₀ˣ∫₀ʸ of the texture extended by its wrap mode (signed), x, y in texels: the table read
+    bilinearly (exact for piecewise-constant texels), periodic for repeat/mirror, the edge texels
+    continued for clamp."""
+    h, w = table.shape[0] - 1, table.shape[1] - 1
+
+    def read(xi, yi):                         # bilinear in the table, 0 ≤ xi ≤ w, 0 ≤ yi ≤ h
+        x0 = xp.clip(xp.floor(xi), 0, w - 1).astype(np.int64)
+        y0 = xp.clip(xp.floor(yi), 0, h - 1).astype(np.int64)
+        fx, fy = (xi - x0)[:, None], (yi - y0)[:, None]
+        return ((1 - fy) * ((1 - fx) * table[y0, x0] + fx * table[y0, x0 + 1])
+                + fy * ((1 - fx) * table[y0 + 1, x0] + fx * table[y0 + 1, x0 + 1]))
+
+    if wrap[0] != "clamp" and wrap[1] != "clamp":
+        qx, rx = xp.floor(x / w), x - w * xp.floor(x / w)
+        qy, ry = xp.floor(y / h), y - h * xp.floor(y / h)
+        full = w * xp.ones_like(x)
+        tall = h * xp.ones_like(y)
+        return (read(rx, ry) + qx[:, None] * read(full, ry) + qy[:, None] * read(rx, tall)
+                + (qx * qy)[:, None] * read(full, tall))
+    cx, cy = xp.clip(x, 0.0, w), xp.clip(y, 0.0, h)
+    ex, ey = (x - cx)[:, None], (y - cy)[:, None]
+    # the edge column / row the overhang continues, as its own one-texel-wide integral
+    col = xp.where(x < 0, 0, w - 1).astype(np.int64)
+    row = xp.where(y < 0, 0, h - 1).astype(np.int64)
+    col_int = read(col + 1.0, cy) - read(col.astype(np.float64), cy)
+    row_int = read(cx, row + 1.0) - read(cx, row.astype(np.float64))
+    corner = (table[row + 1, col + 1] - table[row, col + 1] - table[row + 1, col] + table[row, col])
+    return read(cx, cy) + ex * col_int + ey * row_int + ex * ey * corner
+
+
+def _sat_lookup(xp, prep, coords, jt):
+    """The mean over the footprint's axis-aligned bounding rectangle (at least one texel per side):
+    sum = I(x1, y1) − I(x0, y1) − I(x1, y0) + I(x0, y0), four table reads."""
+    w, h = prep.texture.size
+    wrap = prep.sampler.wrap[:2]
+    hu = xp.maximum(0.5 * (xp.abs(jt[:, 0, 0]) + xp.abs(jt[:, 0, 1])), 0.5)
+    hv = xp.maximum(0.5 * (xp.abs(jt[:, 1, 0]) + xp.abs(jt[:, 1, 1])), 0.5)
+    s, t = coords[:, 0] * w, coords[:, 1] * h
+    x0, x1, y0, y1 = s - hu, s + hu, t - hv, t + hv
+    I = lambda x, y: _sat_integral(xp, prep.array(xp, "sat"), x, y, wrap)  # noqa: E731
+    total = I(x1, y1) - I(x0, y1) - I(x1, y0) + I(x0, y0)
+    return total / (4.0 * hu * hv)[:, None]
+
+
+# ---------------------------------------------------------------- procedural
+
+def procedural(xp, texture: Texture, coords):
+    """checker: colors[(Σ⌊f_k p_k⌋) mod 2]; sine: mix by ½ + ½ sin(2π Σ f_k p_k);
+    rings: mix by ½ + ½ sin(2π √((f₀p₀)² + (f₁p₁)²)). p = the stage's coordinates."""
+    n = coords.shape[1]
+    f = np.asarray(texture.frequency, dtype=np.float64)[:n]
+    fp = coords * f[None, :]
+    c0, c1 = (np.asarray(c, dtype=np.float64) for c in texture.colors)
+    if texture.pattern == "checker":
+        t = xp.mod(xp.sum(xp.floor(fp), axis=1), 2.0)
+    elif texture.pattern == "sine":
+        t = 0.5 + 0.5 * xp.sin(2.0 * np.pi * xp.sum(fp, axis=1))
+    else:
+        t = 0.5 + 0.5 * xp.sin(2.0 * np.pi * xp.sqrt(fp[:, 0] ** 2 + fp[:, 1] ** 2))
+    return c0[None, :] * (1.0 - t[:, None]) + c1[None, :] * t[:, None]
+
+
+# ---------------------------------------------------------------- combine
+
+def combine(xp, op, color, texel):
+    """One stage (GL texture environment): replace, modulate, decal, add; clamped to [0, 1]."""
+    if op == "replace":
+        out = texel
+    elif op == "modulate":
+        out = color * texel
+    elif op == "decal":
+        a = texel[:, 3:4]
+        out = xp.concatenate([color[:, :3] * (1.0 - a) + texel[:, :3] * a, color[:, 3:4]], axis=1)
+    else:
+        out = xp.concatenate([color[:, :3] + texel[:, :3], color[:, 3:4] * texel[:, 3:4]], axis=1)
+    return xp.clip(out, 0.0, 1.0)
