@@ -189,8 +189,23 @@ def stage_range(prep, coords, J, quad_Js, snap_delta, precision: Precision):
                 signs = np.array([1.0 if (corner >> k) & 1 else -1.0 for k in range(n)])
                 c = ts.lookup(np, prep, coords + signs[None, :] * delta, Jv, np.full(P, bias))
                 lo, hi = np.minimum(lo, c), np.maximum(hi, c)
-    linear = _first_order(prep, coords, J, delta, dlod)
-    return ideal, np.minimum(lo, ideal - linear), np.maximum(hi, ideal + linear)
+    if _generated(prep):
+        # box-reduced levels are rounded to the texel format, ties as the implementation likes:
+        # one step either way wherever a generated level can contribute (the footprint > 1 texel)
+        rho = np.max(np.abs(J) * sizes[None, :, None], axis=(1, 2)) * 2.0 ** dlod
+        step = np.where(rho > 1.0, 1.0 / 255.0, 0.0)[:, None]
+        lo, hi = lo - step, hi + step
+    if prep.texture.procedural:
+        linear = _first_order(prep, coords, J, delta, dlod)
+        lo, hi = np.minimum(lo, ideal - linear), np.maximum(hi, ideal + linear)
+    return ideal, lo, hi
+
+
+def _generated(prep) -> bool:
+    """Whether lookups may read levels the renderer generated itself (auto mips, ripmaps)."""
+    t, s = prep.texture, prep.sampler
+    return t.format == "rgba8" and not t.procedural and (
+        s.footprint == "ripmap" or (s.mip_filter != "none" and t.mipmaps == "auto"))
 
 
 def _first_order(prep, coords, J, delta, dlod):

@@ -23,6 +23,7 @@ from conformance.contract.precision import Precision
 from conformance.contract.scene import Scene
 
 from . import glsl, rawgl
+from .textures import StageBinder, stage_key
 
 INSTALL_HINT = "apt-get install libegl1 libgl1-mesa-dri"
 SOFTWARE_DRIVERS = ("llvmpipe", "softpipe", "swrast")
@@ -36,6 +37,8 @@ CAPABILITIES = frozenset({
     "depth.test", "depth.precision",
     "light.phong", "shade.flat", "shade.gouraud", "shade.phong",
     "aa.supersample", "robust.degenerate", "robust.extreme",
+    "texture.nearest", "texture.bilinear", "texture.wrap", "texture.mipmap", "texture.anisotropic",
+    "texture.ripmap", "texture.sat", "texture.volume", "texture.procedural", "texture.combine",
 })
 
 # moderngl's comparison strings (ctx.depth_func)
@@ -183,6 +186,11 @@ class ModernglBackend:
             depth_ulps=2.0 if self.clip_control else 3.0,
             derivative="quad",
             depth_formats=tuple(f for f in ("d16", "d24", "d32f") if self.formats.get((f, 0))),
+            # what GL itself promises a texture unit keeps is little (OpenGL 4.5 §8.14 lets LOD
+            # be approximated; GL_SUBPIXEL_BITS has no texture counterpart); Mesa's samplers
+            # (gallivm for llvmpipe, softpipe's sp_tex_sample) carry 8 fractional bits of
+            # texel position and blend weight, and LOD in float: 8 declared for all three
+            lod_bits=8, uv_subtexel_bits=8, filter_weight_bits=8,
         )
 
     def close(self) -> None:
@@ -357,6 +365,7 @@ class ModernglBackend:
         try:
             fbo = self._make_framebuffer(width, height, target.color_format, *key)
             fbo.use()
+            self._binder = StageBinder(self.ctx, self._keep, self.PLANTED)
             for p in scene.passes:
                 self._clear(target, p.clear, has_depth, has_stencil)
                 lights = self._lights_view(p)
@@ -403,8 +412,11 @@ class ModernglBackend:
                               depth_mode=target.depth_mode,
                               remap_z=not self.clip_control,
                               flip_y=self.y_flip == "shader",
-                              planted=self.PLANTED)
+                              planted=self.PLANTED,
+                              stages=tuple(stage_key(scene, st) for st in draw.stages))
         prog = self._program(key)
+        if draw.stages:
+            self._binder.bind(scene, draw, prog, _set)
 
         # World matrix W = model . N_leaf ... N_root, then W . view, in float64 on the CPU.
         world = np.asarray(draw.model, dtype=np.float64)
@@ -434,13 +446,18 @@ class ModernglBackend:
             pos = np.hstack([pos, np.ones((n, 1))])
         normals = mesh.normals if mesh.normals is not None else np.zeros((n, 3))
         colors = mesh.colors if mesh.colors is not None else np.ones((n, 4))
-        data = np.hstack([pos, normals, colors]).astype(np.float32)
+        columns, layout, names = [pos, normals, colors], "4f 3f 4f", glsl.ATTRIBUTES
+        if draw.stages:
+            columns += [mesh.uvs if mesh.uvs is not None else np.zeros((n, 2)),
+                        mesh.uvw if mesh.uvw is not None else np.zeros((n, 3))]
+            layout, names = layout + " 2f 3f", names + ("in_uv", "in_uvw")
+        data = np.hstack(columns).astype(np.float32)
         vbo = self._keep(ctx.buffer(data.tobytes()))
         ibo = None
         if mesh.indices is not None:
             ibo = self._keep(ctx.buffer(np.asarray(mesh.indices, dtype=np.uint32).tobytes()))
         vao = self._keep(ctx.vertex_array(
-            prog, [(vbo, "4f 3f 4f", *glsl.ATTRIBUTES)], index_buffer=ibo,
+            prog, [(vbo, layout, *names)], index_buffer=ibo,
             index_element_size=4, skip_errors=True))
 
         state = draw.state

@@ -37,12 +37,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from . import texture_glsl
+
 MAX_LIGHTS = 8
 ATTRIBUTES = ("in_position", "in_normal", "in_color")
 # Planted bugs (backends/moderngl_backend/planted.py), each one change of the generated source;
 # they exist to prove that the suite detects them on a real driver.
 PLANTED = ("truncate-color", "modelview-normals", "perspective-depth", "ungated-specular",
-           "specular-times-material")
+           "specular-times-material") + texture_glsl.PLANTED
 
 
 @dataclass(frozen=True)
@@ -53,6 +55,7 @@ class ProgramKey:
     remap_z: bool = False   # True when glClipControl is missing
     flip_y: bool = True     # negate clip y: window y then points down, like the spec's
     planted: tuple = ()     # names from PLANTED; empty for the real backend
+    stages: tuple = ()      # texture_glsl.StageKey per texture stage of the draw
 
     @property
     def lit(self) -> bool:
@@ -127,8 +130,10 @@ in vec4 in_color;
         src.append("out vec4 v_color;\n")
     if _perspective_depth(key):
         src.append("out float v_depth;\n")
+    src.append(texture_glsl.vertex_declarations(key.stages, key.planted))
     body = ["    vec4 p_view = in_position * u_modelview;\n",
-            "    gl_Position = p_view * u_projection;\n"]
+            "    gl_Position = p_view * u_projection;\n",
+            texture_glsl.vertex_body(key.stages)]
     if _perspective_depth(key):
         body.append("    v_depth = gl_Position.z / gl_Position.w;   // planted: z/w as a smooth varying\n")
     if key.flip_y:
@@ -167,8 +172,10 @@ def fragment_shader(key: ProgramKey) -> str:
         colour = "v_color"
     if _perspective_depth(key):
         src.append("in float v_depth;\n")
+    src.append(texture_glsl.fragment_declarations(key.stages, key.planted))
     src.append("out vec4 f_color;\nvoid main() {\n")
-    src.append(f"    f_color = clamp({colour}, 0.0, 1.0);\n")
+    src.append(texture_glsl.fragment_apply(key.stages, colour, key.planted) if key.stages
+               else f"    f_color = clamp({colour}, 0.0, 1.0);\n")
     if "truncate-color" in key.planted:
         src.append("    f_color = floor(f_color * 255.0) / 255.0;   // planted: truncation, not rounding\n")
     if _perspective_depth(key):

@@ -40,6 +40,43 @@ class SpecularTimesMaterialGL(ModernglBackend):
     PLANTED = ("specular-times-material",)
 
 
-PLANTED = (TruncatedColorGL, ModelViewNormalsGL, PerspectiveDepthGL, UngatedSpecularGL, SpecularTimesMaterialGL)
+class AffineUvGL(ModernglBackend):
+    """Texture coordinates passed `noperspective`: interpolated linearly in screen space."""
+    name = "planted-gl-affine-uv"
+    PLANTED = ("affine-uv",)
+
+
+class LodPlusOneGL(ModernglBackend):
+    """texture(s, p, 1.0): every lookup one mip level coarser than GL computes."""
+    name = "planted-gl-lod-plus-one"
+    PLANTED = ("lod-plus-one",)
+
+
+class NearestMipGL(ModernglBackend):
+    """LINEAR_MIPMAP_NEAREST where LINEAR_MIPMAP_LINEAR is asked: no blend between levels."""
+    name = "planted-gl-nearest-mip"
+    PLANTED = ("nearest-mip",)
+
+
+class ClampForRepeatGL(ModernglBackend):
+    """GL_CLAMP_TO_EDGE where GL_REPEAT is asked."""
+    name = "planted-gl-clamp-for-repeat"
+    PLANTED = ("clamp-for-repeat",)
+
+
+class NoAnisotropyGL(ModernglBackend):
+    """GL_TEXTURE_MAX_ANISOTROPY left at 1 whatever the sampler asks."""
+    name = "planted-gl-no-anisotropy"
+    PLANTED = ("no-anisotropy",)
+
+
+class TextureBiasGL(ModernglBackend):
+    """One 8-bit step added to every textured fragment."""
+    name = "planted-gl-texture-bias"
+    PLANTED = ("texture-bias",)
+
+
+PLANTED = (TruncatedColorGL, ModelViewNormalsGL, PerspectiveDepthGL, UngatedSpecularGL, SpecularTimesMaterialGL,
+           AffineUvGL, LodPlusOneGL, NearestMipGL, ClampForRepeatGL, NoAnisotropyGL, TextureBiasGL)
 
 __all__ = [cls.__name__ for cls in PLANTED] + ["PLANTED"]

@@ -93,6 +93,8 @@ _u, _i, _f, _d = ctypes.c_uint, ctypes.c_int, ctypes.c_float, ctypes.c_double
 _p = ctypes.c_void_p
 _SIGNATURES = {  # name: (restype, argtypes)
     "glClipControl": (None, [_u, _u]),
+    "glSamplerParameteri": (None, [_u, _u, _i]),
+    "glSamplerParameterf": (None, [_u, _u, _f]),
     "glStencilFunc": (None, [_u, _i, _u]),
     "glStencilFuncSeparate": (None, [_u, _u, _i, _u]),
     "glStencilOp": (None, [_u, _u, _u]),

@@ -379,8 +379,8 @@ def _lookup(levels, sizes, sat, freq, colors, ints, u, v, w, dudx, dvdx, dwdx, d
 def _coords(tri, cv, x, y, ww, hh, affine, n, out):
     """Coordinates at window (x, y) from the triangle's rows M⁻¹ (perspective-correct), or
     screen-linear weights (planted affine bug: the weights times each vertex's w)."""
-    xn = np.float32(2.0) * x / ww - np.float32(1.0)
-    yn = np.float32(1.0) - np.float32(2.0) * y / hh
+    xn = 2.0 * x / ww - 1.0
+    yn = 1.0 - 2.0 * y / hh
     b0 = xn * tri[0, 0] + yn * tri[1, 0] + tri[2, 0]
     b1 = xn * tri[0, 1] + yn * tri[1, 1] + tri[2, 1]
     b2 = xn * tri[0, 2] + yn * tri[1, 2] + tri[2, 2]
@@ -399,7 +399,7 @@ def apply_stage(ids, tri_of, tris, cverts, colour, levels, sizes, sat, freq, col
     hh, ww = ids.shape
     n = ints[0]
     for y in prange(hh):
-        c0 = np.empty(3, np.float32); c1 = np.empty(3, np.float32); c2 = np.empty(3, np.float32)
+        c0 = np.empty(3); c1 = np.empty(3); c2 = np.empty(3)
         out = np.empty(4); tmp = np.empty(4); acc = np.empty(4)
         for x in range(ww):
             t = tri_of[ids[y, x]]
@@ -407,14 +407,14 @@ def apply_stage(ids, tri_of, tris, cverts, colour, levels, sizes, sat, freq, col
                 continue
             for k in range(3):
                 c0[k] = 0.0; c1[k] = 0.0; c2[k] = 0.0
-            qx = np.float32((x // 2) * 2 + 0.5)
-            qy = np.float32((y // 2) * 2 + 0.5)
-            _coords(tris[t], cverts[t], np.float32(x + 0.5), np.float32(y + 0.5), ww, hh, affine, n, c0)
+            qx = (x // 2) * 2 + 0.5
+            qy = (y // 2) * 2 + 0.5
+            _coords(tris[t], cverts[t], x + 0.5, y + 0.5, ww, hh, affine, n, c0)
             _coords(tris[t], cverts[t], qx, qy, ww, hh, affine, n, c1)
             # coarse derivatives: the quad's top-left pixel against its right and lower neighbours
-            _coords(tris[t], cverts[t], qx + np.float32(1.0), qy, ww, hh, affine, n, c2)
+            _coords(tris[t], cverts[t], qx + 1.0, qy, ww, hh, affine, n, c2)
             dux, dvx, dwx = c2[0] - c1[0], c2[1] - c1[1], c2[2] - c1[2]
-            _coords(tris[t], cverts[t], qx, qy + np.float32(1.0), ww, hh, affine, n, c2)
+            _coords(tris[t], cverts[t], qx, qy + 1.0, ww, hh, affine, n, c2)
             duy, dvy, dwy = c2[0] - c1[0], c2[1] - c1[1], c2[2] - c1[2]
             _lookup(levels, sizes, sat, freq, colors, ints, c0[0], c0[1], c0[2],
                     dux, dvx, dwx, duy, dvy, dwy, out, tmp, acc)
@@ -496,7 +496,7 @@ def _triangle_rows(clip):
         inv = np.linalg.pinv(m)
     if not np.isfinite(inv).all():
         inv = np.linalg.pinv(m)
-    return np.concatenate([inv, clip[None, :, 3]], axis=0).astype(F32)
+    return np.concatenate([inv, clip[None, :, 3]], axis=0)
 
 
 def render_textured(backend, scene, config: Config, draw_plain):
@@ -542,8 +542,8 @@ def render_textured(backend, scene, config: Config, draw_plain):
                 stages[key] = Stage(scene.texture(stage.sampler.texture), stage.sampler, config)
             st = stages[key]
             tri_of = np.full(len(owners), -1, np.int64)
-            rows = np.zeros((len(numbers), 4, 3), F32)
-            cverts = np.zeros((len(numbers), 3, 3), F32)
+            rows = np.zeros((len(numbers), 4, 3))
+            cverts = np.zeros((len(numbers), 3, 3))
             for i, n in enumerate(numbers):
                 pn, dn, tri = owners[n]
                 clip = backend.clip_positions(scene, pn, dn)[tri]
