@@ -12,7 +12,8 @@ Plain data, validated on construction like the rest of the scene (docs/spec.md, 
   between ``colors[0]`` and ``colors[1]``).
 - ``Sampler``: which texture, min/mag/mip filters, wrap per axis (s, t, r), the largest
   anisotropy, and the ``footprint`` method: ``mip`` (mipmaps, anisotropic when max_anisotropy > 1),
-  ``ripmap`` (levels reduced separately per axis) or ``sat`` (summed-area table).
+  ``ripmap`` (levels reduced separately per axis from level 0 by every renderer; mip_filter then
+  picks or blends ripmap levels) or ``sat`` (summed-area table of level 0; filters unused).
 - ``TextureStage``: a sampler, the coordinate source (``uv``/``uvw`` from the mesh, ``object``/
   ``eye`` position for solid textures) moved by ``transform`` (row vector, like every matrix
   here), and how the texel combines with the colour so far (``modulate``, ``add``, ``decal``,
@@ -232,7 +233,7 @@ class TextureStage:
         if needs_mips and texture.procedural:
             raise SceneError(f"{path}.sampler", "a procedural texture is evaluated, not filtered: "
                              "use mip_filter 'none' and footprint 'mip'")
-        if self.sampler.mip_filter != "none" and texture.mipmaps == "none":
+        if self.sampler.mip_filter != "none" and self.sampler.footprint == "mip" and texture.mipmaps == "none":
             raise SceneError(f"{path}.sampler.mip_filter", f"texture {texture.name!r} has no mipmaps")
         if self.sampler.footprint != "mip" and texture.kind != "2d":
             raise SceneError(f"{path}.sampler.footprint", f"{self.sampler.footprint} needs a 2d texture")
