@@ -5,6 +5,7 @@ that the suite detects bugs (detection power: tests/test_planted.py).
 from __future__ import annotations
 
 from .backend import NumbaBackend
+from .texture import Config as TextureBugs
 
 
 class BottomRightFill(NumbaBackend):
@@ -94,9 +95,60 @@ class SpecularTimesMaterial(NumbaBackend):
     def __init__(self, **options):
         super().__init__(specular_color="material", **options)
 
+# ---------------------------------------------------------------- texturing (texture.Config)
+
+class AffineTextureCoords(NumbaBackend):
+    """Texture coordinates interpolated linearly in screen space, not perspective-correctly."""
+    name = "planted-affine-uv"
+
+    def __init__(self, **options):
+        super().__init__(texture_bugs=TextureBugs(affine=1), **options)
+
+
+class MipLevelOffByOne(NumbaBackend):
+    """Every mip lookup reads one level coarser than the LOD selects."""
+    name = "planted-mip-level-off-by-one"
+
+    def __init__(self, **options):
+        super().__init__(texture_bugs=TextureBugs(level_offset=1), **options)
+
+
+class NearestBetweenLevels(NumbaBackend):
+    """mip_filter 'linear' acts as 'nearest': no blend between the two nearest levels."""
+    name = "planted-nearest-between-levels"
+
+    def __init__(self, **options):
+        super().__init__(texture_bugs=TextureBugs(mip_nearest=1), **options)
+
+
+class ClampForRepeat(NumbaBackend):
+    """Repeat wrapping clamps to the edge instead."""
+    name = "planted-clamp-for-repeat"
+
+    def __init__(self, **options):
+        super().__init__(texture_bugs=TextureBugs(repeat_as_clamp=1), **options)
+
+
+class AnisotropyIgnored(NumbaBackend):
+    """max_anisotropy ignored: isotropic lookups at the footprint's longer axis."""
+    name = "planted-anisotropy-ignored"
+
+    def __init__(self, **options):
+        super().__init__(texture_bugs=TextureBugs(no_anisotropy=1), **options)
+
+
+class TextureColorBias(NumbaBackend):
+    """One 8-bit step added to every textured pixel (a biased texture unit)."""
+    name = "planted-texture-color-bias"
+
+    def __init__(self, **options):
+        super().__init__(texture_bugs=TextureBugs(bias_steps=1), **options)
+
 
 PLANTED = (BottomRightFill, AffineInterpolation, TransposedMatrices, DepthFuncOffByOne,
            NoPhongRenormalize, TruncatedColor, ModelViewNormals, PerspectiveDepth, CoverageEpsilon,
-           UngatedSpecular, SpecularTimesMaterial)
+           UngatedSpecular, SpecularTimesMaterial,
+           AffineTextureCoords, MipLevelOffByOne, NearestBetweenLevels, ClampForRepeat, AnisotropyIgnored,
+           TextureColorBias)
 
 __all__ = [cls.__name__ for cls in PLANTED] + ["PLANTED"]
