@@ -1,0 +1,172 @@
+"""Both backends against the reference on the texture family's directed cases, and detection
+power: each planted texture bug fails the feature it breaks while the correct backend passes,
+and a one-step colour bias in texturing is caught by the bias verdict.
+
+Directed cases only (fast, fixed); the CLI runs with generated examples are in the report
+(docs/backends.md, "Texturing"). Expectations are computed once per scene and precision.
+"""
+import functools
+
+import pytest
+
+from conformance import features as F
+from conformance.judge import bias_sums, bias_verdict, judge
+from reference import render
+
+SIZE = 24
+
+# feature -> directed cases used here (a few per feature keep the test short)
+CASES = {
+    "texture.nearest": ("quarter_texel_shift", "checker_floor", "tilted_quad_gradient"),
+    "texture.bilinear": ("quarter_texel_shift", "checker_floor", "tilted_quad_gradient"),
+    "texture.wrap": ("repeat_repeat_linear", "clamp_mirror_nearest", "mirror_clamp_linear", "floor_repeat"),
+    "texture.mipmap": ("checker_floor_linear_mip_linear", "level_colours_floor_mip_linear",
+                       "level_colours_floor_mip_nearest", "partial_given_chain"),
+    "texture.anisotropic": ("checker_floor_x4", "stripes_along_x8", "level_colours_x4"),
+    "texture.ripmap": ("checker_floor_mip_linear", "gradient_non_square"),
+    "texture.sat": ("checker_floor_repeat", "checker_floor_clamp", "checker_floor_mirror", "squeezed_quad"),
+    "texture.volume": ("oblique_slice_linear", "solid_cube_nearest"),
+    "texture.procedural": ("checker_facing", "rings_facing", "wood_rings_solid_cube", "sine_eye_space"),
+    "texture.combine": ("base_times_detail", "light_map", "decal_over_vertex_colours", "modulate_gouraud_lit"),
+}
+
+
+@functools.lru_cache(maxsize=None)
+def _scene(fid, case):
+    return dict(F.get(fid).directed(SIZE))[case]
+
+
+_EXPECTED = {}
+
+
+def _expected(fid, case, precision):
+    key = (fid, case, tuple(sorted(precision.to_dict().items())))
+    if key not in _EXPECTED:
+        _EXPECTED[key] = render(_scene(fid, case), precision)
+    return _EXPECTED[key]
+
+
+def _verdicts(backend, fid):
+    out = []
+    for case in CASES[fid]:
+        exp = _expected(fid, case, backend.precision())
+        out.append((case, exp, judge(exp, backend.render(_scene(fid, case)), F.get(fid).policy)))
+    return out
+
+
+@pytest.fixture(scope="module")
+def numba():
+    from backends.numba_backend.backend import NumbaBackend
+    return NumbaBackend()
+
+
+@pytest.mark.parametrize("fid", list(CASES))
+def test_numba_matches_the_reference(numba, fid):
+    for case, _, verdict in _verdicts(numba, fid):
+        assert verdict.status == "pass", (case, verdict.reasons)
+
+
+# planted class -> the feature that must catch it, the feature it must leave alone
+PLANTED = {
+    "AffineTextureCoords": ("texture.bilinear", "texture.combine"),      # combine: facing quads
+    "MipLevelOffByOne": ("texture.mipmap", "texture.bilinear"),
+    "NearestBetweenLevels": ("texture.mipmap", "texture.nearest"),
+    "ClampForRepeat": ("texture.wrap", "texture.procedural"),
+    "AnisotropyIgnored": ("texture.anisotropic", "texture.mipmap"),
+}
+
+
+@pytest.mark.parametrize("name", list(PLANTED))
+def test_planted_numba_texture_bug_is_caught_by_its_feature(name):
+    from backends.numba_backend import planted
+    backend = getattr(planted, name)(warm_up=False)
+    catching, other = PLANTED[name]
+    statuses = [v.status for _, _, v in _verdicts(backend, catching)]
+    assert "fail" in statuses, (name, catching, statuses)
+    assert all(v.status == "pass" for _, _, v in _verdicts(backend, other)), (name, other)
+
+
+def _cell_bias(backend, fids):
+    pixels, sums, ranges = [0] * 4, [0.0] * 4, [0.0] * 4
+    for fid in fids:
+        for _, exp, verdict in _verdicts(backend, fid):
+            m = verdict.metrics
+            if "bias_pixels" not in m:
+                continue
+            for c in range(4):
+                pixels[c] += m["bias_pixels"][c]
+                sums[c] += m["bias_sum"][c]
+                ranges[c] += m["bias_range_sq"][c]
+    return bias_verdict(pixels, sums, ranges)
+
+
+def test_one_step_texture_bias_is_caught_by_the_bias_verdict(numba):
+    from backends.numba_backend.planted import TextureColorBias
+    fids = ("texture.bilinear", "texture.combine", "texture.mipmap")
+    assert _cell_bias(numba, fids)["status"] == "pass"
+    biased = TextureColorBias(warm_up=False)
+    verdict = _cell_bias(biased, fids)
+    assert verdict["status"] == "fail", verdict["reason"]
+    # every pixel of it is within the per-pixel tolerance somewhere: the bias verdict is what sees it
+    assert any(v.status != "fail" for fid in fids for _, _, v in _verdicts(biased, fid))
+
+
+def test_bias_sums_are_recorded_for_textured_scenes(numba):
+    exp = _expected("texture.bilinear", "checker_floor", numba.precision())
+    frame = numba.render(_scene("texture.bilinear", "checker_floor"))
+    import numpy as np
+    sums = bias_sums(exp, frame.color, np.ones(exp.color.shape[:2], bool))
+    assert sum(sums["bias_pixels"]) > 0
+
+
+# ---------------------------------------------------------------- moderngl (llvmpipe)
+
+def _gl(cls_name=None):
+    from backends.base import BackendUnavailable
+    try:
+        if cls_name is None:
+            from backends.moderngl_backend import ModernglBackend
+            return ModernglBackend(driver="llvmpipe")
+        from backends.moderngl_backend import planted
+        return getattr(planted, cls_name)(driver="llvmpipe")
+    except BackendUnavailable as exc:
+        pytest.skip(str(exc))
+
+
+# llvmpipe departs from the lecture's anisotropic method (its own footprint approximation), so
+# texture.anisotropic is not asserted here; docs/backends.md records what it does.
+GL_CASES = ("texture.nearest", "texture.bilinear", "texture.wrap", "texture.mipmap", "texture.sat",
+            "texture.ripmap", "texture.volume", "texture.procedural", "texture.combine")
+
+GL_PLANTED = {
+    "AffineUvGL": "texture.bilinear",
+    "LodPlusOneGL": "texture.mipmap",
+    "NearestMipGL": "texture.mipmap",
+    "ClampForRepeatGL": "texture.wrap",
+    "NoAnisotropyGL": "texture.anisotropic",
+}
+
+
+@pytest.fixture(scope="module")
+def gl():
+    backend = _gl()
+    yield backend
+    backend.close()
+
+
+@pytest.mark.parametrize("fid", GL_CASES)
+def test_moderngl_llvmpipe_on_texture_features(gl, fid):
+    for case, _, verdict in _verdicts(gl, fid):
+        assert verdict.status in ("pass", "warn"), (case, verdict.reasons)
+
+
+@pytest.mark.parametrize("name", list(GL_PLANTED))
+def test_planted_gl_texture_bug_is_caught(gl, name):
+    fid = GL_PLANTED[name]
+    planted = _gl(name)
+    try:
+        clean = [v.status for _, _, v in _verdicts(gl, fid)]
+        bad = [v.status for _, _, v in _verdicts(planted, fid)]
+    finally:
+        planted.close()
+    assert bad.count("fail") > clean.count("fail"), (name, clean, bad)
