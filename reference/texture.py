@@ -181,7 +181,13 @@ def stage_range(prep, coords, J, quad_Js, snap_delta, precision: Precision):
     else:
         delta = moved + (2.0 ** -precision.uv_subtexel_bits + weight) / sizes[None, :]
         dlod = 2.0 ** -precision.lod_bits + weight
-    jacobians = [J] + (list(quad_Js) if precision.derivative == "quad" else [])
+    smp = prep.sampler
+    footprint_matters = not prep.texture.procedural and (
+        smp.footprint != "mip" or smp.mip_filter != "none" or smp.max_anisotropy > 1.0
+        or smp.min_filter != smp.mag_filter)
+    if not footprint_matters:                  # the lookup does not read J or the LOD at all
+        dlod = 0.0
+    jacobians = [J] + (list(quad_Js) if precision.derivative == "quad" and footprint_matters else [])
     lo, hi = ideal.copy(), ideal.copy()
     for Jv in jacobians:
         for bias in ((-dlod, dlod) if dlod else (0.0,)):
