@@ -190,6 +190,9 @@ class Policy:
         pixel beyond the relaxed tier fails. None: it forgives any pixel.
     check_bias: record the per-channel signed-error sums (bias_sums) that the cell's bias
         verdict (bias_verdict) adds up; only where colour is checked.
+    flip: also report FLIP (NVIDIA's perceptual difference, the `flip-evaluator` package) as
+        the metric `flip`, for features where a perceptual error map is what a reader of a
+        filtering difference wants; a metric only, never the verdict.
     reasons: why this policy, in a sentence, for docs and reports.
     """
     check_color: bool = True
@@ -204,6 +207,7 @@ class Policy:
     depth_relaxed_bad_fraction: float = RELAXED_BAD_FRACTION
     steep_sensitivity: float | None = None
     check_bias: bool = True
+    flip: bool = False
     reasons: str = ""
 
     def __post_init__(self):
@@ -329,6 +333,10 @@ def judge(expectation: Expectation, frame: Frame, policy: Policy | None = None) 
     clean = np.where(finite, got, 0.0)
     metrics["ssim"] = ssim(ideal[..., :3], clean[..., :3])
     metrics["psnr"] = psnr(ideal[..., :3], clean[..., :3])
+    if policy.flip:
+        value = flip_mean(ideal[..., :3], clean[..., :3])
+        if value is not None:
+            metrics["flip"] = value
 
     statuses, reasons = [], []
     bad_mask = strict_bad.copy()
@@ -572,6 +580,18 @@ def bias_verdict(pixels, sums, range_sq) -> dict:
 
 
 # ---------------------------------------------------------------- image metrics
+
+def flip_mean(reference: np.ndarray, test: np.ndarray) -> float | None:
+    """Mean LDR-FLIP of two (H, W, 3) images in [0, 1] (0 = identical, 1 = maximal), or None
+    when the optional `flip-evaluator` package is not installed."""
+    try:
+        import flip_evaluator
+    except ImportError:
+        return None
+    ref = np.ascontiguousarray(np.clip(reference, 0.0, 1.0), dtype=np.float32)
+    out = np.ascontiguousarray(np.clip(test, 0.0, 1.0), dtype=np.float32)
+    return float(flip_evaluator.evaluate(ref, out, "LDR")[1])
+
 
 def ssim(a: np.ndarray, b: np.ndarray) -> float:
     """Mean SSIM of two (H, W, C) images in [0, 1], Wang et al. settings, channels averaged.

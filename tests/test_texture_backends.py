@@ -119,6 +119,20 @@ def test_bias_sums_are_recorded_for_textured_scenes(numba):
     assert sum(sums["bias_pixels"]) > 0
 
 
+def test_flip_is_reported_beside_ssim_for_texture_features(numba):
+    """FLIP is a metric of the texture policy (0 for a matching frame, more for a planted
+    level error); the verdict stays the pixel check."""
+    from backends.numba_backend.planted import MipLevelOffByOne
+    exp = _expected("texture.mipmap", "checker_floor_linear_mip_linear", numba.precision())
+    policy = F.get("texture.mipmap").policy
+    good = judge(exp, numba.render(_scene("texture.mipmap", "checker_floor_linear_mip_linear")), policy)
+    bad = judge(exp, MipLevelOffByOne(warm_up=False).render(_scene("texture.mipmap", "checker_floor_linear_mip_linear")),
+                policy)
+    assert "flip" in good.metrics and "ssim" in good.metrics
+    assert good.metrics["flip"] < 0.02 < bad.metrics["flip"]
+    assert "flip" not in judge(exp, numba.render(_scene("texture.mipmap", "checker_floor_linear_mip_linear"))).metrics
+
+
 # ---------------------------------------------------------------- moderngl (llvmpipe)
 
 def _gl(cls_name=None):

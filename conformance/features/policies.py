@@ -19,7 +19,7 @@ LIT_POLICY = Policy(color_relaxed_extra=RELAXED_LIGHTING_EXTRA, relaxed_bad_frac
     "Lighting: strict tier is the reference's tolerance (format step, declared shading ulps, "
     "sensitivity of steep highlights); the relaxed tier allows float32 pow/normalise drift up to "
     "6/255 as a warning, and beyond it at most 0.1% of pixels, only steep highlight pixels."))
-TEXTURE_POLICY = Policy(reasons=(
+TEXTURE_POLICY = Policy(flip=True, reasons=(
     "Texturing: the reference's tolerance is every colour the backend's declared texture precision "
     "allows (its derivative method, LOD, texel-position and blend-weight bits, as dEQP's lookup "
     "verifier), so no bad pixel is allowed; the relaxed tier forgives drift up to 3/255 beyond it. "

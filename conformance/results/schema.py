@@ -35,7 +35,7 @@ UNEXPECTED = ("fail", "timeout", "crash", "error", "unexpected-pass")
 CONFORMING = ("pass", "warn", "unexpected-pass")
 
 METRICS_REPORTED = ("ssim", "bad_pixels", "bad_fraction", "max_abs", "mean_abs", "psnr",
-                    "depth_bad_pixels", "depth_max_abs", "ambiguous_fraction")
+                    "depth_bad_pixels", "depth_max_abs", "ambiguous_fraction", "flip")
 # An example whose reference marks more than this share of its pixels ambiguous tested little:
 # an ambiguous pixel passes with any of its candidate values (either side of an edge, either
 # face of a depth tie), so only the rest of the frame is held to one value. See docs/policy.md.
