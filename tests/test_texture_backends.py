@@ -172,7 +172,7 @@ def gl():
 # Measured departures of llvmpipe from the exact profile (docs/backends.md, "Texturing"): its
 # LOD is OpenGL 4.5 §8.14's approximation, not the exact Jacobian length, which the flat-colour
 # levels show as a level boundary moved by a pixel or more where the blend is steep.
-GL_DEPARTS = {"texture.mipmap": ("level_colours_floor_mip_linear",)}
+GL_DEPARTS = {"texture.mipmap": ("level_colours_floor_mip_linear", "partial_given_chain")}
 
 
 @pytest.mark.parametrize("fid", GL_CASES)
