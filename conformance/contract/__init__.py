@@ -1,6 +1,7 @@
 """The contract: plain data every renderer and the judge share, and nothing else of the project.
 
     scene.py        the Scene (what every renderer draws), its JSON form and its validation
+    texture.py      the Scene's textures, samplers and texture stages (validated with it)
     precision.py    Precision: what a backend declares about its own arithmetic
     expectation.py  Expectation: the reference's answer for a scene (ideal, candidates, tolerance)
     frame.py        Frame: a backend's answer for a scene (the buffers it read back)

@@ -1,7 +1,7 @@
 """The feature catalogue: one package per family, one module per § section of the lecture,
 each feature with its § citation, directed cases, hypothesis strategy and judging policy.
 
-    core/, robust/   the families; each package's __init__ is its table of features
+    core/, robust/, texture/   the families; each package's __init__ is its table of features
     build.py         scene builders every family shares (meshes, draws, scenes, lights)
     strategies.py    small hypothesis strategies every family composes
     policies.py      the judging policies features choose from
