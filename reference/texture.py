@@ -249,6 +249,9 @@ def render(scene: Scene, precision: Precision, render_plain) -> Expectation:
     target = scene.target
     if target.supersample != 1:
         raise ValueError("the reference textures single-sample targets only (spec, Texturing)")
+    if any(scene.texture(st.sampler.texture).kind == "cube" for p in scene.passes for d in p.draws for st in d.stages):
+        raise NotImplementedError("cube textures are in the contract for environment mapping; "
+                                  "the texture family's reference does not sample them")
     plain = render_plain(replace(scene, target=replace(target, color_format="rgba32f")), precision)
     ids = _decode(render_plain(_id_scene(scene), precision).color_candidates)      # (K, H, W)
     cf = plain.color_candidates                                                      # (K, H, W, 4)

@@ -441,6 +441,8 @@ class ModernglBackend:
                               flip_y=self.y_flip == "shader",
                               planted=self.PLANTED,
                               stages=tuple(stage_key(scene, st) for st in draw.stages))
+        if draw.stages and target.supersample != 1:
+            raise Unsupported("target.supersample: textured scenes are single-sample (docs/spec.md, Texturing)")
         prog = self._program(key)
         uniforms: dict = {}
         _set = functools.partial(_set_uniform, into=uniforms)

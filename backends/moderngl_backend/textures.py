@@ -13,6 +13,8 @@ import math
 
 import numpy as np
 
+from backends.base import Unsupported
+
 from . import rawgl
 from .texture_glsl import MAX_RIP_LEVELS, StageKey
 
@@ -28,6 +30,8 @@ GL_WRAP = {"repeat": 0x2901, "clamp": 0x812F, "mirror": 0x8370}
 
 def stage_key(scene, stage) -> StageKey:
     tex = scene.texture(stage.sampler.texture)
+    if tex.kind == "cube":
+        raise Unsupported(f"textures: cube texture {tex.name!r} is not sampled by the moderngl backend")
     s = stage.sampler
     return StageKey(kind=tex.kind, coords=stage.coords, pattern=tex.pattern, footprint=s.footprint,
                     combine=stage.combine, mip_filter=s.mip_filter, min_filter=s.min_filter,

@@ -504,6 +504,8 @@ def render_textured(backend, scene, config: Config, draw_plain):
     target = scene.target
     if target.supersample != 1:
         raise Unsupported("target.supersample: the numba backend textures single-sample targets only")
+    if any(t.kind == "cube" for t in scene.textures):
+        raise Unsupported("textures: cube textures are not sampled by the numba backend")
     f32 = replace(target, color_format="rgba32f")
     bare = tuple(replace(p, draws=tuple(replace(d, stages=()) for d in p.draws)) for p in scene.passes)
     shaded = draw_plain(Scene(target=f32, passes=bare, nodes=scene.nodes))
