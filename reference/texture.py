@@ -188,23 +188,60 @@ def stage_range(prep, coords, J, quad_Js, snap_delta, precision: Precision):
     if not footprint_matters:                  # the lookup does not read J or the LOD at all
         dlod = 0.0
     jacobians = [J] + (list(quad_Js) if precision.derivative == "quad" and footprint_matters else [])
+    gl = precision.texture_latitude == "gl" and footprint_matters
+    below, above = (np.full(P, dlod), np.full(P, dlod))
+    if gl:                                     # OpenGL 4.5 §8.14: ρ's approximation bounds
+        lo_rho, hi_rho = _gl_rho_bounds(J * sizes[None, :, None])
+        exact_rho = _rho(J * sizes[None, :, None])
+        below = below + np.log2(exact_rho / lo_rho)
+        above = above + np.log2(hi_rho / exact_rho)
     lo, hi = ideal.copy(), ideal.copy()
     for Jv in jacobians:
-        for bias in ((-dlod, dlod) if dlod else (0.0,)):
+        for bias in ((-below, above) if dlod else (np.zeros(P),)):
             for corner in range(1 << n):
                 signs = np.array([1.0 if (corner >> k) & 1 else -1.0 for k in range(n)])
-                c = ts.lookup(np, prep, coords + signs[None, :] * delta, Jv, np.full(P, bias))
+                c = ts.lookup(np, prep, coords + signs[None, :] * delta, Jv, bias)
                 lo, hi = np.minimum(lo, c), np.maximum(hi, c)
+            if gl and smp.max_anisotropy > 1.0 and smp.footprint == "mip":
+                # EXT_texture_filter_anisotropic leaves the method open: isotropic filtering at
+                # the longer axis's LOD and at the shorter axis's bound what a method may return
+                for iso in _isotropic_ends(prep, Jv):
+                    c = ts.lookup(np, iso, coords, Jv, bias)
+                    lo, hi = np.minimum(lo, c), np.maximum(hi, c)
     if _generated(prep):
         # box-reduced levels are rounded to the texel format, ties as the implementation likes:
         # one step either way wherever a generated level can contribute (the footprint > 1 texel)
         rho = np.max(np.abs(J) * sizes[None, :, None], axis=(1, 2)) * 2.0 ** dlod
-        step = np.where(rho > 1.0, 1.0 / 255.0, 0.0)[:, None]
+        steps = 1.0
+        if precision.texture_latitude == "gl":
+            # glGenerateMipmap's filter is the implementation's: a texel k levels up may be
+            # k steps off (a recursive reduction's roundings accumulate)
+            steps = np.maximum(1.0, np.ceil(np.log2(np.maximum(rho, 1.0)) + 1.0))[:, None]
+        step = np.where((rho > 1.0)[:, None], steps / 255.0, 0.0)
         lo, hi = lo - step, hi + step
     if prep.texture.procedural:
         linear = _first_order(prep, coords, J, delta, dlod)
         lo, hi = np.minimum(lo, ideal - linear), np.maximum(hi, ideal + linear)
     return ideal, lo, hi
+
+
+def _rho(jt):
+    """OpenGL's exact ρ: the longer of the Jacobian's two columns (texels)."""
+    return np.maximum(np.sqrt(np.sum(jt[:, :, 0] ** 2, axis=1)), np.sqrt(np.sum(jt[:, :, 1] ** 2, axis=1)))
+
+
+def _gl_rho_bounds(jt):
+    """OpenGL 4.5 §8.14 (eq. 8.7–8.8): ρ may be approximated by max(f_x, f_y) with
+    max(|∂s/∂x|, |∂t/∂x|, …) ≤ f_x ≤ |∂s/∂x| + |∂t/∂x| + …; the bounds of that ρ."""
+    a = np.abs(jt)
+    lo = np.maximum(a[:, :, 0].max(axis=1), a[:, :, 1].max(axis=1))
+    hi = np.maximum(a[:, :, 0].sum(axis=1), a[:, :, 1].sum(axis=1))
+    return np.maximum(lo, 1e-300), np.maximum(hi, 1e-300)
+
+
+def _isotropic_ends(prep, J):
+    """The sampler without anisotropy, twice: at the longer axis's LOD and at the shorter's."""
+    return prep.isotropic(shorter_axis=False), prep.isotropic(shorter_axis=True)
 
 
 def _generated(prep) -> bool:
