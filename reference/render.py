@@ -7,6 +7,7 @@ nothing), then the box resolve, output quantisation, tolerance and ambiguity (`a
 """
 from __future__ import annotations
 
+import functools
 import time
 
 import numpy as np
@@ -14,7 +15,7 @@ import numpy as np
 from conformance.contract.precision import Precision
 from conformance.contract.scene import Scene
 
-from . import ambiguity, area_coverage, quantize, raster
+from . import ambiguity, area_coverage, quantize, raster, texture
 from conformance.contract.expectation import Expectation
 from .triangle_setup import SnapModel, bucket, build_table, pad_rows
 
@@ -44,6 +45,13 @@ def render(scene: Scene, precision: Precision | None = None, ties: str = "top-le
     exactly on an edge may be decided (ambiguity.TIE_RULES): by the spec's top-left rule, or
     ("any") by any consistent convention, as OpenGL allows."""
     precision = precision or Precision()
+    if texture.has_texturing(scene):
+        return texture.render(scene, precision, functools.partial(_render_plain, ties=ties))
+    return _render_plain(scene, precision, ties)
+
+
+def _render_plain(scene: Scene, precision: Precision, ties: str = "top-left") -> Expectation:
+    """The texture-free pipeline (texture.py builds textured scenes on two of these)."""
     tie_dirs = ambiguity.tie_directions(ties)
     t0 = time.perf_counter()
     target = scene.target
