@@ -14,7 +14,7 @@ import numpy as np
 from conformance.contract.precision import Precision
 from conformance.contract.scene import Scene
 
-from . import ambiguity, quantize, raster
+from . import ambiguity, lod, quantize, raster
 from conformance.contract.expectation import Expectation
 from .triangle_setup import SnapModel, bucket, build_table, pad_rows
 
@@ -42,6 +42,7 @@ def _tiles(total: int, size: int):
 def render(scene: Scene, precision: Precision | None = None) -> Expectation:
     precision = precision or Precision()
     t0 = time.perf_counter()
+    scene, lod_levels = lod.resolve(scene)       # the levels of detail this scene draws
     target = scene.target
     k = target.supersample
     H, W = target.height, target.width
@@ -129,6 +130,7 @@ def render(scene: Scene, precision: Precision | None = None) -> Expectation:
         "bucket": size, "tiles": len(tiles), "tile_shape": [th, tw],
         "candidates": Kc, "delta_px": snap.delta,
         "exact_triangles": int(np.count_nonzero(table["valid"] & (table["delta"] == 0))),
+        **({"lod_levels": lod_levels} if lod_levels else {}),
         "time_s": t_end - t0, "setup_s": t_setup - t0, "raster_s": t_raster - t_setup,
     }
     # A supersampled RGBA8 backend rounds every sample before the resolve (an RGBA8 multisample

@@ -36,6 +36,7 @@ CAPABILITIES = frozenset({
     "depth.test", "depth.precision",
     "light.phong", "shade.flat", "shade.gouraud", "shade.phong",
     "aa.supersample", "robust.degenerate", "robust.extreme",
+    "lod.select", "bump.map",
 })
 
 # moderngl's comparison strings (ctx.depth_func)
@@ -88,6 +89,7 @@ class ModernglBackend:
     # a GPU's driver where there is one); `conformance backends` probes each.
     DRIVERS = ("llvmpipe", "softpipe", "auto")
     PLANTED: tuple = ()                     # planted GLSL bugs (glsl.PLANTED); only planted.py sets them
+    LOD_WRONG_WAY = False                   # planted: LoD thresholds compared the wrong way
 
     def __init__(self, driver: str = "auto", clip_control: str = "auto", y_flip: str = "shader"):
         """driver: 'auto' or one of Mesa's software drivers in DRIVERS.
@@ -343,6 +345,7 @@ class ModernglBackend:
         if self.ctx is None:
             raise RuntimeError("moderngl backend is closed")
         t0 = time.perf_counter()
+        scene, lod_levels = lod.resolve(scene, self.LOD_WRONG_WAY)
         target = scene.target
         key = (target.depth_format, target.stencil_bits)
         if not self.formats.get(key, False):
@@ -373,7 +376,8 @@ class ModernglBackend:
         info = {"render_ms": (time.perf_counter() - t0) * 1e3,
                 "programs_compiled": self._compiled - compiled_before,
                 "driver": self.driver,
-                "depth_path": "glClipControl" if self.clip_control else "remap"}
+                "depth_path": "glClipControl" if self.clip_control else "remap",
+                **({"lod_levels": lod_levels} if lod_levels else {})}
         return Frame(color=color, depth=depth, stencil=stencil, info=info)
 
     @staticmethod

@@ -24,22 +24,24 @@ from conformance.contract.scene import (CULL_MODES, DEPTH_FUNCS, SHADINGS, TOPOL
                                Mesh, Node, Pass, RenderState, Scene, Target)
 
 from . import kernels as K
+from . import lod
 
 CAPABILITIES = frozenset({
     "mesh.triangles", "mesh.strip", "mesh.fan", "transform.affine", "transform.view",
     "scenegraph.hierarchy", "projection.orthographic", "projection.perspective", "clip.frustum",
     "raster.coverage", "raster.interpolation", "depth.test", "depth.precision", "light.phong",
     "shade.flat", "shade.gouraud", "shade.phong", "aa.supersample", "robust.degenerate", "robust.extreme",
+    "lod.select", "bump.map",
 })
 
 # The fields of the Scene contract this renderer understands; any other field (a later
 # family's) with a non-default value makes render() raise Unsupported instead of guessing.
 _KNOWN_FIELDS = {
-    Scene: {"target", "passes", "nodes", "meta"},
+    Scene: {"target", "passes", "nodes", "meta", "lod_budget"},
     Target: {"width", "height", "color_format", "depth_format", "depth_mode", "w_range",
              "stencil_bits", "supersample", "clear_color", "clear_depth", "clear_stencil"},
     Pass: {"view", "projection", "lights", "draws", "clear"},
-    Draw: {"mesh", "model", "node", "material", "shading", "state"},
+    Draw: {"mesh", "model", "node", "material", "shading", "state", "bump", "lod"},
     Mesh: {"positions", "normals", "colors", "indices", "topology"},
     Material: {"color", "ka", "kd", "ks", "shininess"},
     RenderState: {"depth_test", "depth_func", "depth_write", "cull"},
@@ -96,13 +98,18 @@ class NumbaBackend:
                  phong_renormalize: bool = True, color_rounding: str = "nearest",
                  normal_matrix: str = "inverse-transpose", depth_interpolation: str = "window",
                  coverage_epsilon: float = 0.0, specular_gate: bool = True,
-                 specular_color: str = "light", warm_up: bool = True, **options):
+                 specular_color: str = "light", lod_compare: str = "spec", bump_dv_sign: float = 1.0,
+                 warm_up: bool = True, **options):
         _choose("fill_rule", fill_rule, ("top-left", "bottom-right"))
         _choose("interpolation", interpolation, ("perspective", "affine"))
         _choose("color_rounding", color_rounding, ("nearest", "truncate"))
         _choose("normal_matrix", normal_matrix, ("inverse-transpose", "modelview"))
         _choose("depth_interpolation", depth_interpolation, ("window", "perspective"))
         _choose("specular_color", specular_color, ("light", "material"))
+        _choose("lod_compare", lod_compare, ("spec", "reversed"))
+        _choose("bump_dv_sign", bump_dv_sign, (1.0, -1.0))
+        self._lod_reversed = lod_compare == "reversed"
+        self._bump_dv_sign = float(bump_dv_sign)
         if not 0.0 <= coverage_epsilon < 1.0:
             raise ValueError(f"coverage_epsilon {coverage_epsilon!r} is not in [0, 1) pixels")
         self._fill = 0 if fill_rule == "top-left" else 1
@@ -166,6 +173,7 @@ class NumbaBackend:
     def render(self, scene: Scene) -> Frame:
         t_start = time.perf_counter()
         _check_supported(scene, "scene")
+        scene, lod_levels = lod.resolve(scene, self._lod_reversed)
         _check_supported(scene.target, "target")
         for n, node in enumerate(scene.nodes):
             _check_supported(node, f"nodes[{n}]")
@@ -250,7 +258,7 @@ class NumbaBackend:
             t_rast += time.perf_counter() - t1
 
         frame = self._read_back(tg, color, depth, color8, depth_kind, k)
-        frame.info = {"triangles_rasterized": int(n_tris),
+        frame.info = {"triangles_rasterized": int(n_tris), **({"lod_levels": lod_levels} if lod_levels else {}),
                       "seconds": {"geometry": t_geom, "raster": t_rast,
                                   "total": time.perf_counter() - t_start}}
         return frame

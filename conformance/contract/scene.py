@@ -18,6 +18,8 @@ from typing import Any
 
 import numpy as np
 
+from . import advanced
+
 FORMAT = "conformance-scene/1"
 
 COLOR_FORMATS = ("rgba8", "rgba32f")
@@ -321,6 +323,8 @@ class Draw:
     material: Material = field(default_factory=Material)
     shading: str = "unlit"
     state: RenderState = field(default_factory=RenderState)
+    bump: Any = None               # advanced.Bump: bump mapping of a parametric surface
+    lod: Any = None                # advanced.Lod: prepared levels of detail
 
     def _validate(self, path):
         if not isinstance(self.mesh, Mesh):
@@ -333,6 +337,7 @@ class Draw:
         if self.shading != "unlit" and self.mesh.normals is None:
             raise SceneError(f"{path}.mesh.normals", f"required for {self.shading!r} shading")
         self.state._validate(f"{path}.state")
+        advanced.validate_draw(self, path)
 
 
 @dataclass(frozen=True, eq=False)
@@ -382,6 +387,7 @@ class Scene:
     passes: tuple = ()
     nodes: tuple = ()
     meta: dict = field(default_factory=dict)
+    lod_budget: Any = None         # triangles the levels of detail may draw in all (advanced.py)
 
     def __post_init__(self):
         if not isinstance(self.target, Target):
@@ -407,6 +413,7 @@ class Scene:
                 self._check_node_path(f"passes[{i}].draws[{j}].node", d.node, names)
         if not isinstance(self.meta, dict):
             raise SceneError("meta", "expected an object")
+        object.__setattr__(self, "lod_budget", advanced.validate_budget(self.lod_budget))
 
     @staticmethod
     def _check_node_path(path, node_path, names):
@@ -510,6 +517,7 @@ _NESTED = {  # field name -> (dataclass, is a list)
     "target": (Target, False), "passes": (Pass, True), "nodes": (Node, True),
     "lights": (Light, True), "draws": (Draw, True), "mesh": (Mesh, False),
     "material": (Material, False), "state": (RenderState, False),
+    "bump": (advanced.Bump, False), "lod": (advanced.Lod, False), "levels": (Mesh, True),
 }
 
 
@@ -517,7 +525,8 @@ def _to_plain(obj):
     if isinstance(obj, np.ndarray):
         return obj.tolist()
     if hasattr(obj, "__dataclass_fields__"):
-        return {f.name: _to_plain(getattr(obj, f.name)) for f in fields(obj)}
+        return {f.name: _to_plain(getattr(obj, f.name)) for f in fields(obj)
+                if not (f.name in advanced.OMITTED_WHEN_NONE and getattr(obj, f.name) is None)}
     if isinstance(obj, (tuple, list)):
         return [_to_plain(v) for v in obj]
     if isinstance(obj, np.generic):
@@ -536,7 +545,9 @@ def _from_plain(cls, data, path):
     kwargs = {}
     for name, value in data.items():
         sub = f"{path}.{name}" if path else name
-        if name in _NESTED and cls is not Scene or (cls is Scene and name in ("target", "passes", "nodes")):
+        if name in advanced.OMITTED_WHEN_NONE and value is None:
+            pass
+        elif name in _NESTED and cls is not Scene or (cls is Scene and name in ("target", "passes", "nodes")):
             kind, many = _NESTED[name]
             if many:
                 if not isinstance(value, list):
@@ -544,7 +555,7 @@ def _from_plain(cls, data, path):
                 value = tuple(_from_plain(kind, v, f"{sub}[{i}]") for i, v in enumerate(value))
             else:
                 value = _from_plain(kind, value, sub)
-        elif name in ("node", "clear", "children") and isinstance(value, list):
+        elif name in ("node", "clear", "children", "thresholds") and isinstance(value, list):
             value = tuple(value)
         kwargs[name] = value
     if cls is Scene:

@@ -48,7 +48,7 @@ class UnknownFeature(LookupError):
 
 # The families in catalogue order: each is a package conformance.features.FAMILY whose FEATURES
 # table lists its features in order.
-FAMILIES = ("core", "robust")
+FAMILIES = ("core", "robust", "advanced")
 
 _REGISTRY: dict = {}
 

@@ -122,9 +122,24 @@ class Evaluator:
         t0 = time.perf_counter()
         verdict = judge(expectation, outcome.frame, self.policy)
         timings["judge_s"] = round(time.perf_counter() - t0, 6)
+        wrong_level = lod_mismatch(expectation, outcome.frame)
+        if wrong_level:
+            verdict.status, verdict.reason = "fail", f"{wrong_level}; image: {verdict.reason}"
         return Example(scene, verdict.status, reason=verdict.reason, metrics=dict(verdict.metrics),
                        score=float(score(verdict)), timings=timings, expectation=expectation,
                        frame=outcome.frame, verdict=verdict)
+
+
+def lod_mismatch(expectation, frame) -> str:
+    """Why the levels of detail a backend says it drew differ from the reference's, or "".
+
+    A backend that draws LoD scenes reports its levels in Frame.info["lod_levels"] (docs/spec.md,
+    "Level of detail"); one that reports none is judged on its image alone."""
+    want = (expectation.info or {}).get("lod_levels")
+    got = (frame.info or {}).get("lod_levels")
+    if want is None or got is None or list(got) == list(want):
+        return ""
+    return f"LoD: drew levels {list(got)}, the rule selects {list(want)}"
 
 
 def _traceback(detail: str) -> str:

@@ -1,0 +1,128 @@
+"""The advanced family's scene fields (docs/spec.md, "Bump mapping" and "Level of detail"):
+plain data, validated on construction like the rest of the contract, all defaulted so that
+scene files written before them still load and hash as they did.
+
+* `Bump` (a draw's `bump`): the draw is a parametric surface S(u, v) (plane, sphere, torus),
+  each vertex carrying its (u, v); a closed-form height b(u, v) perturbs the shading normal by
+  its partial derivatives (the lecture's N' = N − (∂b/∂u·U + ∂b/∂v·V)/|N|).
+* `Lod` (a draw's `lod`): coarser prepared levels of the draw's mesh and the rule that picks
+  one (distance or projected size against thresholds); `Scene.lod_budget` caps the triangles
+  of the whole scene.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+HEIGHTS = ("sines", "ridges")            # A·sin(2π fu u)·sin(2π fv v),  A·sin(2π (fu u + fv v))
+SURFACES = ("plane", "sphere", "torus")
+LOD_RULES = ("distance", "size")
+MAX_LOD_LEVELS = 8
+MAX_FREQUENCY = 16.0
+MAX_UV = 16.0
+MAX_LOD_BUDGET = 1 << 24
+# Fields omitted from a scene's JSON while they hold their default (None), so that every
+# scene written before them keeps its text and its content hash.
+OMITTED_WHEN_NONE = ("bump", "lod", "lod_budget")
+
+
+def _errors():
+    from . import scene as s       # the field checkers live with the core contract
+    return s
+
+
+@dataclass(frozen=True, eq=False)
+class Bump:
+    """Bump mapping of a parametric surface (docs/spec.md, "Bump mapping").
+
+    uv (N, 2): each vertex's surface parameters; height: the closed-form b(u, v), with
+    amplitude A and frequency (fu, fv); surface: which S(u, v) the mesh approximates, with
+    size: plane (half-width, half-height), sphere (radius, unused), torus (R, r).
+    """
+    uv: Any = None
+    height: str = "sines"
+    amplitude: float = 0.05
+    frequency: Any = (2.0, 2.0)
+    surface: str = "plane"
+    size: Any = (1.0, 1.0)
+
+    def _validate(self, path, vertices: int):
+        s = _errors()
+        if self.uv is None:
+            raise s.SceneError(f"{path}.uv", "required: one (u, v) per vertex")
+        object.__setattr__(self, "uv", s._array(f"{path}.uv", self.uv, shape=(None, 2), limit=MAX_UV))
+        if self.uv.shape[0] != vertices:
+            raise s.SceneError(f"{path}.uv", f"{self.uv.shape[0]} (u, v) pairs for {vertices} vertices")
+        s._choice(f"{path}.height", self.height, HEIGHTS)
+        s._choice(f"{path}.surface", self.surface, SURFACES)
+        object.__setattr__(self, "amplitude", s._float(f"{path}.amplitude", self.amplitude, 0.0, 1.0))
+        freq = s._array(f"{path}.frequency", self.frequency, shape=(2,), limit=MAX_FREQUENCY)
+        if (freq < 0).any():
+            raise s.SceneError(f"{path}.frequency", "components must be >= 0")
+        object.__setattr__(self, "frequency", freq)
+        size = s._array(f"{path}.size", self.size, shape=(2,), limit=1e3)
+        if not (size > 0).all():
+            raise s.SceneError(f"{path}.size", "components must be > 0")
+        object.__setattr__(self, "size", size)
+
+
+@dataclass(frozen=True, eq=False)
+class Lod:
+    """Prepared levels of detail of a draw (docs/spec.md, "Level of detail").
+
+    levels: the coarser meshes, level 1, 2, … (the draw's own mesh is level 0, the finest);
+    rule 'distance': level = how many thresholds the distance |c_view| of `center` exceeds;
+    rule 'size': level = how many thresholds the projected radius (pixels) falls below.
+    thresholds: strictly increasing, one per coarser level; radius: view-space units.
+    """
+    levels: tuple = ()
+    rule: str = "distance"
+    thresholds: tuple = ()
+    center: Any = (0.0, 0.0, 0.0)
+    radius: float = 1.0
+
+    def _validate(self, path, lit: bool):
+        s = _errors()
+        levels = s._tuple_of(f"{path}.levels", self.levels, s.Mesh)
+        if not 1 <= len(levels) <= MAX_LOD_LEVELS:
+            raise s.SceneError(f"{path}.levels", f"{len(levels)} levels is outside [1, {MAX_LOD_LEVELS}]")
+        for i, m in enumerate(levels):
+            m._validate(f"{path}.levels[{i}]")
+            if lit and m.normals is None:
+                raise s.SceneError(f"{path}.levels[{i}].normals", "required for lit shading")
+        object.__setattr__(self, "levels", levels)
+        s._choice(f"{path}.rule", self.rule, LOD_RULES)
+        raw = s._tuple_of(f"{path}.thresholds", self.thresholds, (int, float))
+        th = tuple(s._float(f"{path}.thresholds[{i}]", v, 0.0, 1e12) for i, v in enumerate(raw))
+        if len(th) != len(levels):
+            raise s.SceneError(f"{path}.thresholds", f"{len(th)} thresholds for {len(levels)} coarser levels")
+        if any(b <= a for a, b in zip(th, th[1:])):
+            raise s.SceneError(f"{path}.thresholds", f"must increase strictly, got {list(th)}")
+        object.__setattr__(self, "thresholds", th)
+        object.__setattr__(self, "center", s._array(f"{path}.center", self.center, shape=(3,)))
+        object.__setattr__(self, "radius", s._float(f"{path}.radius", self.radius, 0.0, 1e12))
+
+
+def validate_draw(draw, path: str) -> None:
+    """The advanced fields of one draw: their own checks and how they combine with the rest."""
+    s = _errors()
+    if draw.bump is not None:
+        if not isinstance(draw.bump, Bump):
+            raise s.SceneError(f"{path}.bump", f"expected a bump object, got {s._short(draw.bump)}")
+        if draw.shading != "phong":
+            raise s.SceneError(f"{path}.bump", f"needs 'phong' shading (per-sample normals), got {draw.shading!r}")
+        draw.bump._validate(f"{path}.bump", draw.mesh.positions.shape[0])
+    if draw.lod is not None:
+        if not isinstance(draw.lod, Lod):
+            raise s.SceneError(f"{path}.lod", f"expected a lod object, got {s._short(draw.lod)}")
+        if draw.bump is not None:
+            raise s.SceneError(f"{path}.lod", "a draw has levels of detail or a bump map, not both")
+        draw.lod._validate(f"{path}.lod", draw.shading != "unlit")
+
+
+def validate_budget(value) -> Any:
+    """Scene.lod_budget: None (no budget) or a triangle count."""
+    if value is None:
+        return None
+    return _errors()._int("lod_budget", value, 0, MAX_LOD_BUDGET)
+

@@ -1,0 +1,21 @@
+"""The advanced family: bump mapping, environment mapping, the lecture's shader program and
+level of detail — one module per § section of the lecture (docs/lecture.md), registered here in
+catalogue order. Strategies draw one or two objects, so a shrunk example is one or two
+primitives (a bump-mapped patch of two triangles, a level of one triangle).
+"""
+from __future__ import annotations
+
+from conformance.features import Feature
+from conformance.features.advanced import lod
+from conformance.features.policies import GEOMETRY_POLICY
+
+FAMILY = "advanced"
+MIN_DRAWN_PIXELS = 2
+
+FEATURES = tuple(Feature(id=fid, family=FAMILY, section=section, description=description, policy=policy,
+                         directed=directed, strategy=strategy, min_drawn_pixels=MIN_DRAWN_PIXELS)
+                 for fid, section, description, policy, directed, strategy in (
+    ("lod.select", "Level of detail",
+     "distance/size-driven choice among prepared levels; a global triangle budget",
+     GEOMETRY_POLICY, lod.directed, lod.strategy),
+))
