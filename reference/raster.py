@@ -23,7 +23,7 @@ import jax.numpy as jnp
 from jax import lax
 
 from . import jaxconfig  # noqa: F401  (x64 and the compilation cache, before any tracing)
-from . import lighting, quantize
+from . import bump, lighting, quantize
 
 _TRACES = [0]
 CLIP_SLACK = 1e-12     # float64 noise allowed at the near/far planes (the clip is inclusive)
@@ -93,6 +93,13 @@ def _shade_phong(att, t):
     return jnp.concatenate([jnp.clip(rgb, 0.0, 1.0), alpha], axis=1)
 
 
+def _shade_bump(att, t):
+    """Per-sample Phong with the bump-mapped normal (reference/bump.py) in place of the
+    interpolated one, at the interpolated (u, v); att[20:22] are the derivative offsets."""
+    n = bump.normals(t["bump"], att[18:20], att[20:22])
+    return _shade_phong(jnp.concatenate([att[:4], n, att[7:]], axis=0), t)
+
+
 def _edge_setup(t):
     """Per-triangle scalars: signed edge coefficients (a, b, c) per edge, |det|, and the
     window-space planes of z_ndc (lz) and 1/w (lw)."""
@@ -119,7 +126,7 @@ def _window_depth(env, lz, lw, X, Y, ox, oy):
     return zn, lax.cond(env["depth_mode"] == 1, w_depth, lambda: zn)
 
 
-def _window_shading(env, t, X, Y, ox, oy, V, attrs, z):
+def _window_shading(env, t, X, Y, ox, oy, V, attrs, z, with_bump=False):
     """The differentiable part of a window: colour variants (3, 4, wh, ww) at the unmoved
     samples and depth (K, wh, ww) at the candidates' samples, as functions of the vertex rows
     V, the attributes and clip z (the inputs of the sensitivity's tangent directions)."""
@@ -138,11 +145,11 @@ def _window_shading(env, t, X, Y, ox, oy, V, attrs, z):
         lambda: variants(att),
         lambda: jnp.broadcast_to(variants(attrs[2])[:, :, None, None], (3, 4) + att.shape[1:]),
         lambda: _shade_phong(att, t),
-    ])
+    ] + ([lambda: _shade_bump(att, t)] if with_bump else []))
     return col, _window_depth(env, lz, lw, X, Y, ox, oy)[1]
 
 
-def _fold_window(env, t, setup, xs, ys, state):
+def _fold_window(env, t, setup, xs, ys, state, with_bump=False):
     """Fold one triangle into one window of samples (xs (ww,), ys (wh,)) of every candidate.
 
     state = (colour (4,K,wh,ww), depth as stored (K,wh,ww), the geometry id that stored it
@@ -173,11 +180,11 @@ def _fold_window(env, t, setup, xs, ys, state):
     def draw(state):
         color, dq, gid, sens_c, sens_d = state
         # values and forward-mode derivatives along the tangent directions at once
-        shading = partial(_window_shading, env, t, X, Y, ox, oy)
+        shading = partial(_window_shading, env, t, X, Y, ox, oy, with_bump=with_bump)
         primals = (t["V"], t["attrs"], t["z"])
         (col, depth), (tcol, tdepth) = jax.vmap(
             lambda dV, dA, dZ: jax.jvp(shading, primals, (dV, dA, dZ)), out_axes=(None, 0)
-        )(*_tangents(env, t))
+        )(*_tangents(env, t, with_bump))
         col = jnp.moveaxis(col[env["variant"]], 0, 1)                   # (4, K, wh, ww)
         scol = jnp.moveaxis(jnp.sum(jnp.abs(tcol), axis=0)[env["variant"]], 0, 1)
         sdepth = jnp.sum(jnp.abs(tdepth), axis=0)
@@ -199,9 +206,10 @@ def _fold_window(env, t, setup, xs, ys, state):
     return lax.cond(jnp.any(frag), draw, lambda s: s, state)
 
 
-def _tangents(env, t):
+def _tangents(env, t, with_bump=False):
     """The sensitivity's tangent directions for one triangle, stacked: every vertex moved δ
-    right, δ down (x_h += δ·w, y_h += δ·w), and the attributes and clip z rounded by ε."""
+    right, δ down (x_h += δ·w, y_h += δ·w), and the attributes and clip z rounded by ε; with
+    bump mapping also ∂b/∂u and ∂b/∂v each moved by the finite-difference error bound."""
     V, attrs, z = t["V"], t["attrs"], t["z"]
     delta, eps = env["sens_delta"], env["eps"]
     wcol = V[:, 2:3]
@@ -213,10 +221,17 @@ def _tangents(env, t):
     tV = jnp.stack([shift_x, shift_y, jnp.zeros_like(V)])
     tA = jnp.stack([jnp.zeros_like(attrs), jnp.zeros_like(attrs), eps * attrs * sign_a])
     tZ = jnp.stack([jnp.zeros_like(z), jnp.zeros_like(z), eps * z * sign_z])
+    if with_bump:
+        err = t["bump"][bump.N_PARAMS - 1]
+        channel = jnp.arange(attrs.shape[-1])
+        tA = jnp.concatenate([tA, jnp.stack([jnp.broadcast_to(jnp.where(channel == c, err, 0.0), attrs.shape)
+                                             for c in (20, 21)])])
+        tV = jnp.concatenate([tV, jnp.zeros((2,) + V.shape)])
+        tZ = jnp.concatenate([tZ, jnp.zeros((2,) + z.shape)])
     return tV, tA, tZ
 
 
-def _step(env, xs, ys, win, carry, t):
+def _step(env, xs, ys, win, with_bump, carry, t):
     """Fold one triangle into the tile: clear if its pass starts here, then visit only the
     aligned windows of win = (wh, ww) samples that its (δ-widened) bounding box touches."""
     wh, ww = win
@@ -252,7 +267,7 @@ def _step(env, xs, ys, win, carry, t):
         part = tuple(lax.dynamic_slice(a, (z0,) * (a.ndim - 2) + (oy, ox), a.shape[:-2] + (wh, ww))
                      for a in state)
         part = _fold_window(env, t, setup, lax.dynamic_slice(xs, (ox,), (ww,)),
-                            lax.dynamic_slice(ys, (oy,), (wh,)), part)
+                            lax.dynamic_slice(ys, (oy,), (wh,)), part, with_bump)
         return tuple(lax.dynamic_update_slice(a, p, (z0,) * (a.ndim - 2) + (oy, ox))
                      for a, p in zip(state, part))
 
@@ -280,8 +295,8 @@ def _samples(env, th, tw):
 WINDOW = 8
 
 
-@partial(jax.jit, static_argnames=("th", "tw"))
-def tile_program(tri, env, th, tw):
+@partial(jax.jit, static_argnames=("th", "tw", "with_bump"))
+def tile_program(tri, env, th, tw, with_bump=False):
     """Render one th×tw tile of samples for every candidate.
 
     th and tw must be multiples of min(WINDOW, th) and min(WINDOW, tw). Returns colour
@@ -298,5 +313,5 @@ def tile_program(tri, env, th, tw):
     init = (jnp.broadcast_to(clear[:, None, None, None], (4, K, th, tw)),
             jnp.full((K, th, tw), env["clear_dq"]), jnp.full((K, th, tw), -1, dtype=jnp.int32),
             jnp.zeros((4, K, th, tw)), jnp.zeros((K, th, tw)))
-    (color, dq, _, sens_c, sens_d), _ = lax.scan(partial(_step, env, xs, ys, win), init, tri)
+    (color, dq, _, sens_c, sens_d), _ = lax.scan(partial(_step, env, xs, ys, win, with_bump), init, tri)
     return color, dq, jnp.max(sens_c, axis=1), jnp.max(sens_d, axis=0)

@@ -16,7 +16,7 @@ from conformance.contract.scene import Scene
 
 from . import ambiguity, lod, quantize, raster
 from conformance.contract.expectation import Expectation
-from .triangle_setup import SnapModel, bucket, build_table, pad_rows
+from .triangle_setup import SHADE_BUMP, SnapModel, bucket, build_table, pad_rows
 
 TILE = 128
 
@@ -86,6 +86,7 @@ def render(scene: Scene, precision: Precision | None = None) -> Expectation:
                & (box[:, 2] - pad <= hi_y) & (box[:, 3] + pad >= lo_y) & table["valid"])
         keep.append(np.flatnonzero(hit | table["clear_c"] | table["clear_d"]))
     size = bucket(max(len(i) for i in keep))
+    with_bump = bool(np.any(table["valid"] & (table["shade"] == SHADE_BUMP)))   # its own programs
 
     Kc = ambiguity.N_CANDIDATES
     color_s = np.empty((Kc, Hs + th, Ws + tw, 4))
@@ -94,7 +95,8 @@ def render(scene: Scene, precision: Precision | None = None) -> Expectation:
     sens_ds = np.empty((1, Hs + th, Ws + tw))
     for (y0, x0), index in zip(tiles, keep):
         rows = pad_rows(table, index, size)
-        out = raster.tile_program(rows, dict(env, x0=np.float64(x0), y0=np.float64(y0)), th=th, tw=tw)
+        out = raster.tile_program(rows, dict(env, x0=np.float64(x0), y0=np.float64(y0)), th=th, tw=tw,
+                                  with_bump=with_bump)
         c, d, sc, sd = (np.asarray(o) for o in out)
         color_s[:, y0:y0 + th, x0:x0 + tw] = c.transpose(1, 2, 3, 0)
         depth_s[:, y0:y0 + th, x0:x0 + tw] = d

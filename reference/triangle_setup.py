@@ -25,20 +25,22 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from conformance.contract.advanced import HEIGHTS, SURFACES
 from conformance.contract.precision import Precision
 from conformance.contract.scene import CULL_MODES, DEPTH_FUNCS, Scene
 
-from . import lighting, transform
+from . import bump, lighting, transform
 from .assembly import triangle_indices
 
-SHADE_INTERP, SHADE_FLAT, SHADE_PHONG = 0, 1, 2
-N_ATTR = 18                     # RGBA, normal (3), position (3), RGBA more / less highlight
+SHADE_INTERP, SHADE_FLAT, SHADE_PHONG, SHADE_BUMP = 0, 1, 2, 3
+N_ATTR = 22                     # RGBA, normal (3), position (3), RGBA more / less highlight,
+                                # bump (u, v), bump derivative offsets (2, zero: tangent inputs)
 MAX_2D_COORD = 2.0 ** 40        # beyond this many pixels the 2DH form is better conditioned
 GRID_NOISE = 2.0 ** -32         # float64 noise below this (relative) is snapped to the grid
 
 FIELDS = ("V", "cr", "det", "q", "z", "attrs", "mat", "lkind", "lvec", "lcol", "nl", "shade",
           "valid", "cull", "test", "func", "write", "delta", "clear_c", "clear_d", "bbox", "gid",
-          "nl_eps")
+          "nl_eps", "bump")
 
 
 @dataclass
@@ -57,6 +59,7 @@ class SnapModel:
     float_error: float
     exact_ok: bool
     nl_eps: float
+    roundoff: float = 0.0       # 2^-vertex_mantissa_bits: the backend's relative float error
 
     @classmethod
     def from_precision(cls, precision: Precision, width: int, height: int) -> "SnapModel":
@@ -64,7 +67,8 @@ class SnapModel:
         float_error = 2.0 ** -precision.vertex_mantissa_bits * 8.0 * max(width, height)
         delta = 0.5 * grid * (1.0 + 1.0 / 16.0) + float_error
         return cls(delta=delta, grid=grid, float_error=float_error, exact_ok=float_error < 0.45 * grid,
-                   nl_eps=64.0 * 2.0 ** -precision.vertex_mantissa_bits)
+                   nl_eps=64.0 * 2.0 ** -precision.vertex_mantissa_bits,
+                   roundoff=2.0 ** -precision.vertex_mantissa_bits)
 
 
 def _cross_rows(V):
@@ -134,7 +138,8 @@ def _empty(n: int) -> dict:
             "valid": np.zeros(n, b), "cull": np.zeros(n, i4), "test": np.zeros(n, b),
             "func": np.zeros(n, i4), "write": np.zeros(n, b), "delta": np.zeros(n, f8),
             "clear_c": np.zeros(n, b), "clear_d": np.zeros(n, b), "bbox": np.zeros((n, 4), f8),
-            "gid": np.full(n, -1, i4), "nl_eps": np.zeros(n, f8), "_key": np.full((n, 13), np.nan, f8)}
+            "gid": np.full(n, -1, i4), "nl_eps": np.zeros(n, f8),
+            "bump": np.zeros((n, bump.N_PARAMS), f8), "_key": np.full((n, 13), np.nan, f8)}
 
 
 def _draw_rows(scene: Scene, pas, draw, lights, snap: SnapModel, has_depth: bool,
@@ -167,8 +172,9 @@ def _draw_rows(scene: Scene, pas, draw, lights, snap: SnapModel, has_depth: bool
         if draw.shading == "flat":
             shade = SHADE_FLAT
     elif draw.shading == "phong":
-        shade = SHADE_PHONG
-    attrs_v = np.concatenate([colours[0], N, P, colours[1], colours[2]], axis=1)
+        shade = SHADE_PHONG if draw.bump is None else SHADE_BUMP
+    uv = np.zeros((nv, 2)) if draw.bump is None else np.asarray(draw.bump.uv, dtype=np.float64)
+    attrs_v = np.concatenate([colours[0], N, P, colours[1], colours[2], uv, np.zeros((nv, 2))], axis=1)
 
     n = tri.shape[0]
     rows = _empty(n)
@@ -202,7 +208,9 @@ def _draw_rows(scene: Scene, pas, draw, lights, snap: SnapModel, has_depth: bool
     rows["write"][:] = test and bool(draw.state.depth_write)
     rows["func"][:] = DEPTH_FUNCS.index(draw.state.depth_func)
     rows["delta"][:] = np.where(exact, 0.0, snap.delta)
-    if shade == SHADE_PHONG:
+    if shade == SHADE_BUMP:
+        rows["bump"][:] = _bump_params(draw.bump, world_view, snap)
+    if shade in (SHADE_PHONG, SHADE_BUMP):
         # N·L at a sample moves with the snap: bound |∇N| by the normals' spread over the
         # shortest edge (pixels) of the triangle.
         tn = N[tri]
@@ -221,6 +229,16 @@ def _draw_rows(scene: Scene, pas, draw, lights, snap: SnapModel, has_depth: bool
     rows["_key"][:, 0] = chain_ids.setdefault(chain, len(chain_ids))
     rows["_key"][:, 1:] = p4[tri].reshape(n, 12)
     return rows
+
+
+def _bump_params(bp, world_view, snap: SnapModel) -> np.ndarray:
+    """One draw's row of bump parameters (bump.N_PARAMS), the exact-derivative error bound last."""
+    a, b = (float(x) for x in bp.size)
+    error = bump.gradient_error(bp.amplitude, bp.frequency, float(np.abs(bp.uv).max(initial=0.0)),
+                                snap.roundoff)
+    return np.array([HEIGHTS.index(bp.height), SURFACES.index(bp.surface), bp.amplitude,
+                     *np.asarray(bp.frequency, dtype=np.float64), a, b,
+                     *transform.normal_matrix(world_view).reshape(9), error])
 
 
 def build_table(scene: Scene, snap: SnapModel) -> dict:

@@ -19,10 +19,12 @@ import numba
 import numpy as np
 
 from backends.base import Frame, Unsupported
+from conformance.contract.advanced import HEIGHTS, SURFACES, Bump, Lod
 from conformance.contract.precision import Precision
 from conformance.contract.scene import (CULL_MODES, DEPTH_FUNCS, SHADINGS, TOPOLOGIES, Draw, Light, Material,
                                Mesh, Node, Pass, RenderState, Scene, Target)
 
+from . import bump
 from . import kernels as K
 from . import lod
 
@@ -47,6 +49,8 @@ _KNOWN_FIELDS = {
     RenderState: {"depth_test", "depth_func", "depth_write", "cull"},
     Light: {"type", "color", "direction", "position"},
     Node: {"name", "matrix", "children"},
+    Bump: {"uv", "height", "amplitude", "frequency", "surface", "size"},
+    Lod: {"levels", "rule", "thresholds", "center", "radius"},
 }
 _KNOWN_COLOR = ("rgba8", "rgba32f")
 _DEPTH_KIND = {"none": 0, "d16": 1, "d24": 2, "d32f": 3}
@@ -187,6 +191,8 @@ class NumbaBackend:
                 _check_supported(d.mesh, base + ".mesh")
                 _check_supported(d.material, base + ".material")
                 _check_supported(d.state, base + ".state")
+                if d.bump is not None:
+                    _check_supported(d.bump, base + ".bump")
 
         tg = scene.target
         if tg.color_format not in _KNOWN_COLOR:
@@ -222,16 +228,17 @@ class NumbaBackend:
             parts = []
             dint = np.zeros((max(len(p.draws), 1), 4), np.int64)
             dmat = np.zeros((max(len(p.draws), 1), 8), F32)
+            dbump = np.zeros((max(len(p.draws), 1), bump.N_PARAMS), F32)
             for di, d in enumerate(p.draws):
                 st = d.state
                 dint[di, 0] = 1 if (st.depth_test and depth_kind) else 0
                 dint[di, 1] = self._func_map[DEPTH_FUNCS.index(st.depth_func)]
                 dint[di, 2] = 1 if st.depth_write else 0
-                dint[di, 3] = SHADINGS.index(d.shading)
+                dint[di, 3] = SHADINGS.index(d.shading) if d.bump is None else K.SHADE_BUMP
                 m = d.material
                 dmat[di, :4] = np.asarray(m.color, dtype=F32)
                 dmat[di, 4:] = np.array([m.ka, m.kd, m.ks, m.shininess], dtype=F32)
-                out = self._geometry(scene, d, view, proj, dmat[di], lights, ws, hs)
+                out = self._geometry(scene, d, view, proj, dmat[di], lights, ws, hs, dbump[di])
                 if out is not None and out[0].shape[0]:
                     parts.append((di, out))
             t1 = time.perf_counter()
@@ -252,7 +259,7 @@ class NumbaBackend:
                             cols[6], cols[7], cols[8], cols[9], tdraw, start, idx, dint, dmat,
                             lights, color, depth, color8, depth_kind, depth_mode, float(w_near),
                             float(w_far), self._affine, self._renorm, self._truncate, self._persp_depth,
-                            self._spec_mode)
+                            self._spec_mode, dbump, F32(self._bump_dv_sign))
             finally:
                 numba.set_num_threads(threads)
             t_rast += time.perf_counter() - t1
@@ -289,7 +296,7 @@ class NumbaBackend:
                 out[i, 4:7] = ph[:3] / w if (w != 0 and w != 1) else ph[:3]
         return out
 
-    def _geometry(self, scene, d, view, proj, mat, lights, ws, hs):
+    def _geometry(self, scene, d, view, proj, mat, lights, ws, hs, bump_row):
         mesh = d.mesh
         n = mesh.positions.shape[0]
         if n == 0 or mesh.vertex_count < 3:
@@ -319,10 +326,17 @@ class NumbaBackend:
             nrm = np.zeros((n, 3), F32)
         col = (np.ascontiguousarray(mesh.colors, dtype=F32) if mesh.colors is not None
                else np.ones((n, 4), F32))
+        uv = np.zeros((n, 2), F32)
+        if d.bump is not None:
+            shading = K.SHADE_BUMP
+            uv = np.ascontiguousarray(d.bump.uv, dtype=F32)
+            bump_row[:] = np.concatenate([
+                [HEIGHTS.index(d.bump.height), SURFACES.index(d.bump.surface), d.bump.amplitude],
+                np.asarray(d.bump.frequency), np.asarray(d.bump.size), nmat.reshape(9)]).astype(F32)
         clip = np.empty((n, 4), F32)
         var = np.empty((n, K.NVAR), F32)
         with np.errstate(all="ignore"):
-            K.vertex_stage(pos, nrm, col, wv, proj, nmat, mat, lights, shading, clip, var, self._spec_mode)
+            K.vertex_stage(pos, nrm, col, uv, wv, proj, nmat, mat, lights, shading, clip, var, self._spec_mode)
         seq = np.ascontiguousarray(mesh.sequence(), dtype=np.int64)
         return K.assemble(seq, TOPOLOGIES.index(mesh.topology), clip, var, ws, hs,
                           CULL_MODES.index(d.state.cull), self._fill, self._grow)

@@ -25,11 +25,14 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from . import bump
+
 SUBPIXEL_BITS = 8
 SUBPIXEL = 1 << SUBPIXEL_BITS          # fixed-point units per sample step
 HALF = SUBPIXEL >> 1                   # a sample centre sits half a step in
 TILE = 8                               # tile side in samples
-NVAR = 10                              # varyings: rgba, normal xyz, view position xyz
+NVAR = 12                              # varyings: rgba, normal xyz, view position xyz, bump (u, v)
+SHADE_BUMP = 4                         # dint's shading code of a bump-mapped Phong draw
 MAX_POLY = 16                          # polygon buffer: 3 vertices + one per clip plane = 9
 MAX_FAN = 7                            # triangles a clipped 9-gon fans into
 SPEC_UNGATED = 1
@@ -122,7 +125,7 @@ def shade(px, py, pz, nx, ny, nz, cr, cg, cb, ca, mat, lights, spec_mode):
 # ---------------------------------------------------------------- vertex stage
 
 @njit(cache=True)
-def vertex_stage(pos, nrm, col, wv, proj, nmat, mat, lights, shading, clip, var, spec_mode):
+def vertex_stage(pos, nrm, col, uv, wv, proj, nmat, mat, lights, shading, clip, var, spec_mode):
     """Per vertex: p_clip = p · WV · P (float32 row vectors) and the varyings.
 
     unlit: var = C;  flat/gouraud: var = lit colour at the vertex;  phong: var = C, the
@@ -168,7 +171,9 @@ def vertex_stage(pos, nrm, col, wv, proj, nmat, mat, lights, shading, clip, var,
         ny = nrm[i, 0] * nmat[0, 1] + nrm[i, 1] * nmat[1, 1] + nrm[i, 2] * nmat[2, 1]
         nz = nrm[i, 0] * nmat[0, 2] + nrm[i, 1] * nmat[1, 2] + nrm[i, 2] * nmat[2, 2]
         nx, ny, nz = normalize3(nx, ny, nz)
-        if shading == 3:
+        if shading == 3 or shading == SHADE_BUMP:
+            var[i, 10] = uv[i, 0]
+            var[i, 11] = uv[i, 1]
             var[i, 0] = cr
             var[i, 1] = cg
             var[i, 2] = cb
@@ -500,12 +505,15 @@ def depth_pass(func, incoming, stored):
 @njit(cache=True, parallel=True)
 def rasterize(ws, hs, ea, eb, ec, eth, area, bbox, tz, tiw, tvar, tflat, tdraw,
               start, idx, dint, dmat, lights, color, depth, color8,
-              depth_kind, depth_mode, w_near, w_far, affine, renorm, truncate, persp_depth, spec_mode):
+              depth_kind, depth_mode, w_near, w_far, affine, renorm, truncate, persp_depth, spec_mode,
+              dbump, dv_sign):
     """Tiles in parallel; inside a tile, triangles in submission order (API order per sample).
 
     The planted bugs among the arguments (all 0 when correct): affine (attributes interpolated
     in screen space), renorm = 0 (Phong normal not renormalised), truncate (RGBA8 by floor, not
-    round), persp_depth (z/w interpolated perspective-correctly), spec_mode (see shade).
+    round), persp_depth (z/w interpolated perspective-correctly), spec_mode (see shade),
+    dv_sign = -1 (∂b/∂v of a bump map with its sign flipped). dbump: each draw's bump
+    parameters (bump.py).
 
     dint rows: [depth test (already false without a depth buffer), func, write, shading].
     color holds the stored values (0..255 for rgba8, float for rgba32f); depth the stored
@@ -602,10 +610,14 @@ def rasterize(ws, hs, ea, eb, ec, eth, area, bbox, tz, tiw, tvar, tflat, tdraw,
                                 rs = one / (q0 + q1 + q2)
                                 for c in range(4):
                                     cval[c] = (q0 * tvar[t, 0, c] + q1 * tvar[t, 1, c] + q2 * tvar[t, 2, c]) * rs
-                                if shading == 3:
+                                if shading == 3 or shading == SHADE_BUMP:
                                     nx = (q0 * tvar[t, 0, 4] + q1 * tvar[t, 1, 4] + q2 * tvar[t, 2, 4]) * rs
                                     ny = (q0 * tvar[t, 0, 5] + q1 * tvar[t, 1, 5] + q2 * tvar[t, 2, 5]) * rs
                                     nz = (q0 * tvar[t, 0, 6] + q1 * tvar[t, 1, 6] + q2 * tvar[t, 2, 6]) * rs
+                                    if shading == SHADE_BUMP:
+                                        bu = (q0 * tvar[t, 0, 10] + q1 * tvar[t, 1, 10] + q2 * tvar[t, 2, 10]) * rs
+                                        bv = (q0 * tvar[t, 0, 11] + q1 * tvar[t, 1, 11] + q2 * tvar[t, 2, 11]) * rs
+                                        nx, ny, nz = bump.perturbed_normal(dbump[d], bu, bv, dv_sign)
                                     ppx = (q0 * tvar[t, 0, 7] + q1 * tvar[t, 1, 7] + q2 * tvar[t, 2, 7]) * rs
                                     ppy = (q0 * tvar[t, 0, 8] + q1 * tvar[t, 1, 8] + q2 * tvar[t, 2, 8]) * rs
                                     ppz = (q0 * tvar[t, 0, 9] + q1 * tvar[t, 1, 9] + q2 * tvar[t, 2, 9]) * rs

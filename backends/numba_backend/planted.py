@@ -95,8 +95,24 @@ class SpecularTimesMaterial(NumbaBackend):
         super().__init__(specular_color="material", **options)
 
 
+class BumpDvSignFlipped(NumbaBackend):
+    """Bump mapping with the sign of ∂b/∂v flipped (the v tangent taken the wrong way round)."""
+    name = "planted-bump-dv-sign"
+
+    def __init__(self, **options):
+        super().__init__(bump_dv_sign=-1.0, **options)
+
+
+class LodThresholdReversed(NumbaBackend):
+    """Level-of-detail thresholds compared the wrong way (near objects get the coarse levels)."""
+    name = "planted-lod-reversed"
+
+    def __init__(self, **options):
+        super().__init__(lod_compare="reversed", **options)
+
+
 PLANTED = (BottomRightFill, AffineInterpolation, TransposedMatrices, DepthFuncOffByOne,
            NoPhongRenormalize, TruncatedColor, ModelViewNormals, PerspectiveDepth, CoverageEpsilon,
-           UngatedSpecular, SpecularTimesMaterial)
+           UngatedSpecular, SpecularTimesMaterial, BumpDvSignFlipped, LodThresholdReversed)
 
 __all__ = [cls.__name__ for cls in PLANTED] + ["PLANTED"]

@@ -6,8 +6,8 @@ primitives (a bump-mapped patch of two triangles, a level of one triangle).
 from __future__ import annotations
 
 from conformance.features import Feature
-from conformance.features.advanced import lod
-from conformance.features.policies import GEOMETRY_POLICY
+from conformance.features.advanced import bump, lod
+from conformance.features.policies import GEOMETRY_POLICY, LIT_POLICY
 
 FAMILY = "advanced"
 MIN_DRAWN_PIXELS = 2
@@ -15,6 +15,9 @@ MIN_DRAWN_PIXELS = 2
 FEATURES = tuple(Feature(id=fid, family=FAMILY, section=section, description=description, policy=policy,
                          directed=directed, strategy=strategy, min_drawn_pixels=MIN_DRAWN_PIXELS)
                  for fid, section, description, policy, directed, strategy in (
+    ("bump.map", "Bump mapping",
+     "normal perturbed by ∂b/∂u, ∂b/∂v of a height function along the surface tangents",
+     LIT_POLICY, bump.directed, bump.strategy),
     ("lod.select", "Level of detail",
      "distance/size-driven choice among prepared levels; a global triangle budget",
      GEOMETRY_POLICY, lod.directed, lod.strategy),

@@ -1,0 +1,113 @@
+"""§Bump mapping: bump.map — the shading normal of a parametric surface (plane, sphere, torus)
+perturbed by the partial derivatives of a closed-form height b(u, v) (docs/spec.md, "Bump
+mapping"). The mesh is a grid over a (u, v) window of the surface with the exact surface
+normals at its vertices; each vertex carries its (u, v).
+
+Lights come from the viewer's side, so N·L reaches 0 only where the highlight is already 0
+(R·V = −L·V there): the spec's specular gate never decides a pixel.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+from hypothesis import strategies as st
+
+from conformance.contract import geometry as g
+from conformance.contract.advanced import Bump
+from conformance.contract.scene import Material
+from conformance.features import build as b
+from conformance.features.strategies import floats
+
+FID = "bump.map"
+VIEW = g.look_at((0.0, 0.0, 3.2), (0.0, 0.0, 0.0))
+PROJECTION = g.perspective(50 * b.DEG, 1.0, 0.5, 20.0)
+# sphere and torus stand with their axis along y, so the viewer (at +z) sees their sides
+UPRIGHT = g.rotate_x(-math.pi / 2)
+WINDOWS = {"plane": ((0.0, 1.0), (0.0, 1.0)), "sphere": ((0.55, 0.95), (0.2, 0.8)),
+           "torus": ((0.55, 0.95), (-0.25, 0.25))}
+SIZES = {"plane": (1.0, 1.0), "sphere": (1.1, 1.0), "torus": (0.9, 0.45)}
+
+
+def _point_and_normal(surface, size, u, v):
+    """S(u, v) and its outward unit normal, in closed form (docs/spec.md's surfaces)."""
+    a, r = size
+    al, be, ph = 2 * math.pi * u, 2 * math.pi * v, math.pi * v
+    if surface == "plane":
+        return (a * (2 * u - 1), r * (2 * v - 1), 0.0), (0.0, 0.0, 1.0)
+    if surface == "sphere":
+        n = (math.cos(al) * math.sin(ph), math.sin(al) * math.sin(ph), -math.cos(ph))
+        return tuple(a * c for c in n), n
+    n = (math.cos(be) * math.cos(al), math.cos(be) * math.sin(al), math.sin(be))
+    rho = a + r * math.cos(be)
+    return (rho * math.cos(al), rho * math.sin(al), r * math.sin(be)), n
+
+
+def surface_patch(surface, cells, window=None, size=None, color=(1.0, 0.9, 0.75, 1.0)):
+    """(mesh, uv) of a cells×cells grid over the (u, v) window of the surface."""
+    (u0, u1), (v0, v1) = window or WINDOWS[surface]
+    size = size or SIZES[surface]
+    pos, nor, uv = [], [], []
+    for j in range(cells + 1):
+        for i in range(cells + 1):
+            u, v = u0 + (u1 - u0) * i / cells, v0 + (v1 - v0) * j / cells
+            p, n = _point_and_normal(surface, size, u, v)
+            pos.append(p)
+            nor.append(n)
+            uv.append((u, v))
+    idx = []
+    for j in range(cells):
+        for i in range(cells):
+            a = j * (cells + 1) + i
+            idx += [a, a + 1, a + cells + 2, a, a + cells + 2, a + cells + 1]
+    return b.mesh(pos, [color] * len(pos), indices=idx, normals=nor), uv
+
+
+def bump_draw(surface, height, amplitude, frequency, cells=6, material=None, model=None, window=None):
+    m, uv = surface_patch(surface, cells, window)
+    mat = material or Material(color=(1.0, 1.0, 1.0, 1.0), ka=0.15, kd=0.7, ks=0.4, shininess=16.0)
+    if model is None:
+        model = g.identity() if surface == "plane" else UPRIGHT
+    d = b.make_draw(m, model=model, material=mat, shading="phong")
+    return replace(d, bump=Bump(uv=uv, height=height, amplitude=float(amplitude),
+                                frequency=tuple(map(float, frequency)), surface=surface,
+                                size=SIZES[surface]))
+
+
+KEY = b.directional((0.45, -0.4, -1.0))
+
+
+def _scene(size, name, draws, lights=(KEY,)):
+    return name, b.make_scene(size, draws, view=VIEW, projection=PROJECTION, lights=lights,
+                              meta=b.meta(FID, name))
+
+
+def directed(size):
+    return [
+        _scene(size, "plane_sines_lecture", [bump_draw("plane", "sines", 0.04, (3, 3))]),
+        _scene(size, "plane_ridges_along_u", [bump_draw("plane", "ridges", 0.05, (3, 0))]),
+        _scene(size, "plane_ridges_along_v", [bump_draw("plane", "ridges", 0.05, (0, 3))]),
+        _scene(size, "sphere_sines", [bump_draw("sphere", "sines", 0.03, (4, 3))]),
+        _scene(size, "torus_ridges", [bump_draw("torus", "ridges", 0.02, (3, 2))]),
+        _scene(size, "flat_height_is_phong", [bump_draw("plane", "sines", 0.0, (3, 3))]),
+        _scene(size, "two_triangles_coarse_mesh", [bump_draw("plane", "sines", 0.05, (2, 2), cells=1)]),
+    ]
+
+
+def strategy(size):
+    @st.composite
+    def scenes(draw):
+        surface = draw(st.sampled_from(("plane", "sphere", "torus")))
+        height = draw(st.sampled_from(("sines", "ridges")))
+        amplitude = draw(floats(0.0, 0.05))
+        freq = (draw(floats(0.0, 4.0)), draw(floats(0.0, 4.0)))
+        cells = draw(st.integers(1, 6))
+        ks = draw(st.sampled_from((0.0, 0.4, 0.8)))
+        h = draw(st.sampled_from((8.0, 16.0, 32.0)))
+        angle = draw(floats(-0.4, 0.4))
+        mat = Material(color=(1.0, 1.0, 1.0, 1.0), ka=0.15, kd=0.7, ks=ks, shininess=h)
+        base = g.identity() if surface == "plane" else UPRIGHT
+        d = bump_draw(surface, height, amplitude, freq, cells, mat, model=base @ g.rotate_y(angle))
+        light = b.directional((draw(floats(-0.6, 0.6)), draw(floats(-0.6, 0.6)), -1.0))
+        return b.make_scene(size, [d], view=VIEW, projection=PROJECTION, lights=(light,), meta=b.meta(FID))
+    return scenes()

@@ -1,0 +1,85 @@
+"""Bump mapping (docs/spec.md, "Bump mapping"), exact: the partial derivatives of the height
+b(u, v) by `jax.grad`, the tangent frame S_u, S_v of the parametric surface by `jax.jacfwd`,
+and Blinn's perturbed normal N' = N + (b_u·(N × S_v) − b_v·(N × S_u)) / |N|, N = S_u × S_v
+(the lecture's N − (b_u·U + b_v·V)/|N| with U = S_v × N, V = N × S_u).
+
+Backends take the derivatives by central differences (FD_STEP apart, as hardware differences
+neighbouring texels); `gradient_error` bounds how far that may be from the exact value, and
+the reference's sensitivity carries it into the colour tolerance.
+"""
+from __future__ import annotations
+
+import math
+
+import jax
+import jax.numpy as jnp
+from jax import lax
+
+from . import jaxconfig  # noqa: F401  (x64 before any tracing)
+
+FD_STEP = 2.0 ** -8          # the spec's largest step of a backend's central difference in u, v
+TWO_PI = 2.0 * math.pi
+
+# row layout of a draw's bump parameters (triangle_setup) — height kind, surface kind,
+# amplitude, fu, fv, size a, size b, the 3x3 normal matrix row-major, the gradient error bound
+N_PARAMS = 17
+
+
+def height(kind, amplitude, fu, fv, u, v):
+    """b(u, v) for the contract's HEIGHTS: 0 sines, 1 ridges."""
+    return lax.switch(kind, [
+        lambda: amplitude * jnp.sin(TWO_PI * fu * u) * jnp.sin(TWO_PI * fv * v),
+        lambda: amplitude * jnp.sin(TWO_PI * (fu * u + fv * v)),
+    ])
+
+
+def surface(kind, a, b, uv):
+    """S(u, v) for the contract's SURFACES: 0 plane, 1 sphere (radius a), 2 torus (R = a, r = b),
+    oriented so that S_u × S_v points outwards (the plane: +z)."""
+    u, v = uv[0], uv[1]
+    al, be = TWO_PI * u, TWO_PI * v
+    return lax.switch(kind, [
+        lambda: jnp.stack([a * (2.0 * u - 1.0), b * (2.0 * v - 1.0), 0.0 * u]),
+        lambda: a * jnp.stack([jnp.cos(al) * jnp.sin(math.pi * v), jnp.sin(al) * jnp.sin(math.pi * v),
+                               -jnp.cos(math.pi * v)]),
+        lambda: jnp.stack([(a + b * jnp.cos(be)) * jnp.cos(al), (a + b * jnp.cos(be)) * jnp.sin(al),
+                           b * jnp.sin(be)]),
+    ])
+
+
+def gradient(params, u, v):
+    """(∂b/∂u, ∂b/∂v) by jax.grad."""
+    kind = params[0].astype(jnp.int32)
+    f = lambda uu, vv: height(kind, params[2], params[3], params[4], uu, vv)
+    return jax.grad(f, argnums=(0, 1))(u, v)
+
+
+def perturbed_normal(params, u, v, du, dv):
+    """The bumped normal at one (u, v), in view space (not normalised); du, dv are added to
+    the exact derivatives (zero: the sensitivity's tangent directions move them)."""
+    bu, bv = gradient(params, u, v)
+    bu, bv = bu + du, bv + dv
+    J = jax.jacfwd(lambda q: surface(params[1].astype(jnp.int32), params[5], params[6], q))(jnp.stack([u, v]))
+    su, sv = J[:, 0], J[:, 1]
+    n = jnp.cross(su, sv)
+    length2 = jnp.dot(n, n)
+    inv = jnp.where(length2 > 0, 1.0 / jnp.sqrt(jnp.where(length2 > 0, length2, 1.0)), 0.0)
+    bumped = n + (bu * jnp.cross(n, sv) - bv * jnp.cross(n, su)) * inv
+    return bumped @ jnp.reshape(params[7:16], (3, 3))
+
+
+def normals(params, uv, offsets):
+    """perturbed_normal at every sample: uv and offsets (2, wh, ww) → (3, wh, ww)."""
+    f = jax.vmap(jax.vmap(lambda u, v, du, dv: perturbed_normal(params, u, v, du, dv)))
+    return jnp.moveaxis(f(uv[0], uv[1], offsets[0], offsets[1]), -1, 0)
+
+
+def gradient_error(amplitude, frequency, uv_max, eps) -> float:
+    """A bound on |central difference − derivative| of either height: the truncation error
+    h²/6·max|b'''| (≤ A·(2πf)³ for both heights) plus float rounding of the two evaluations
+    (arguments up to 2πf·|uv| rounded by eps, values by eps) divided by 2h."""
+    f = max(float(frequency[0]), float(frequency[1]))
+    h = FD_STEP
+    truncation = h * h / 6.0 * amplitude * (TWO_PI * f) ** 3
+    rounding = 16.0 * eps * amplitude * (1.0 + TWO_PI * f * (uv_max + h)) / (2.0 * h)
+    return truncation + rounding
