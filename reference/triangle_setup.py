@@ -173,7 +173,7 @@ def _draw_rows(scene: Scene, pas, draw, lights, snap: SnapModel, has_depth: bool
             shade = SHADE_FLAT
     elif draw.shading == "phong":
         shade = SHADE_PHONG if draw.bump is None else SHADE_BUMP
-    uv = np.zeros((nv, 2)) if draw.bump is None else np.asarray(draw.bump.uv, dtype=np.float64)
+    uv = np.zeros((nv, 2)) if draw.bump is None else np.asarray(mesh.uvs, dtype=np.float64)
     attrs_v = np.concatenate([colours[0], N, P, colours[1], colours[2], uv, np.zeros((nv, 2))], axis=1)
 
     n = tri.shape[0]
@@ -209,7 +209,7 @@ def _draw_rows(scene: Scene, pas, draw, lights, snap: SnapModel, has_depth: bool
     rows["func"][:] = DEPTH_FUNCS.index(draw.state.depth_func)
     rows["delta"][:] = np.where(exact, 0.0, snap.delta)
     if shade == SHADE_BUMP:
-        rows["bump"][:] = _bump_params(draw.bump, world_view, snap)
+        rows["bump"][:] = _bump_params(draw.bump, mesh.uvs, world_view, snap)
     if shade in (SHADE_PHONG, SHADE_BUMP):
         # N·L at a sample moves with the snap: bound |∇N| by the normals' spread over the
         # shortest edge (pixels) of the triangle.
@@ -231,10 +231,10 @@ def _draw_rows(scene: Scene, pas, draw, lights, snap: SnapModel, has_depth: bool
     return rows
 
 
-def _bump_params(bp, world_view, snap: SnapModel) -> np.ndarray:
+def _bump_params(bp, uvs, world_view, snap: SnapModel) -> np.ndarray:
     """One draw's row of bump parameters (bump.N_PARAMS), the exact-derivative error bound last."""
     a, b = (float(x) for x in bp.size)
-    error = bump.gradient_error(bp.amplitude, bp.frequency, float(np.abs(bp.uv).max(initial=0.0)),
+    error = bump.gradient_error(bp.amplitude, bp.frequency, float(np.abs(uvs).max(initial=0.0)),
                                 snap.roundoff)
     return np.array([HEIGHTS.index(bp.height), SURFACES.index(bp.surface), bp.amplitude,
                      *np.asarray(bp.frequency, dtype=np.float64), a, b,

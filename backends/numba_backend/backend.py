@@ -44,12 +44,12 @@ _KNOWN_FIELDS = {
              "stencil_bits", "supersample", "clear_color", "clear_depth", "clear_stencil"},
     Pass: {"view", "projection", "lights", "draws", "clear"},
     Draw: {"mesh", "model", "node", "material", "shading", "state", "bump", "lod"},
-    Mesh: {"positions", "normals", "colors", "indices", "topology"},
+    Mesh: {"positions", "normals", "colors", "indices", "topology", "uvs"},
     Material: {"color", "ka", "kd", "ks", "shininess"},
     RenderState: {"depth_test", "depth_func", "depth_write", "cull"},
     Light: {"type", "color", "direction", "position"},
     Node: {"name", "matrix", "children"},
-    Bump: {"uv", "height", "amplitude", "frequency", "surface", "size"},
+    Bump: {"height", "amplitude", "frequency", "surface", "size"},
     Lod: {"levels", "rule", "thresholds", "center", "radius"},
 }
 _KNOWN_COLOR = ("rgba8", "rgba32f")
@@ -329,7 +329,7 @@ class NumbaBackend:
         uv = np.zeros((n, 2), F32)
         if d.bump is not None:
             shading = K.SHADE_BUMP
-            uv = np.ascontiguousarray(d.bump.uv, dtype=F32)
+            uv = np.ascontiguousarray(mesh.uvs, dtype=F32)
             bump_row[:] = np.concatenate([
                 [HEIGHTS.index(d.bump.height), SURFACES.index(d.bump.surface), d.bump.amplitude],
                 np.asarray(d.bump.frequency), np.asarray(d.bump.size), nmat.reshape(9)]).astype(F32)

@@ -3,7 +3,7 @@ plain data, validated on construction like the rest of the contract, all default
 scene files written before them still load and hash as they did.
 
 * `Bump` (a draw's `bump`): the draw is a parametric surface S(u, v) (plane, sphere, torus),
-  each vertex carrying its (u, v); a closed-form height b(u, v) perturbs the shading normal by
+  each vertex carrying its (u, v) in `mesh.uvs`; a closed-form height b(u, v) perturbs the shading normal by
   its partial derivatives (the lecture's N' = N − (∂b/∂u·U + ∂b/∂v·V)/|N|).
 * `Lod` (a draw's `lod`): coarser prepared levels of the draw's mesh and the rule that picks
   one (distance or projected size against thresholds); `Scene.lod_budget` caps the triangles
@@ -14,6 +14,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 HEIGHTS = ("sines", "ridges")            # A·sin(2π fu u)·sin(2π fv v),  A·sin(2π (fu u + fv v))
 SURFACES = ("plane", "sphere", "torus")
 LOD_RULES = ("distance", "size")
@@ -21,9 +23,9 @@ MAX_LOD_LEVELS = 8
 MAX_FREQUENCY = 16.0
 MAX_UV = 16.0
 MAX_LOD_BUDGET = 1 << 24
-# Fields omitted from a scene's JSON while they hold their default (None), so that every
-# scene written before them keeps its text and its content hash.
-OMITTED_WHEN_NONE = ("bump", "lod", "lod_budget")
+# Fields left out of a scene's JSON while they hold their default (None), so that every
+# scene written before them keeps its text and its content hash (scene._OPTIONAL).
+OPTIONAL = {"bump": None, "lod": None, "lod_budget": None}
 
 
 def _errors():
@@ -35,24 +37,18 @@ def _errors():
 class Bump:
     """Bump mapping of a parametric surface (docs/spec.md, "Bump mapping").
 
-    uv (N, 2): each vertex's surface parameters; height: the closed-form b(u, v), with
+    The mesh's `uvs` are each vertex's surface parameters; height: the closed-form b(u, v), with
     amplitude A and frequency (fu, fv); surface: which S(u, v) the mesh approximates, with
     size: plane (half-width, half-height), sphere (radius, unused), torus (R, r).
     """
-    uv: Any = None
     height: str = "sines"
     amplitude: float = 0.05
     frequency: Any = (2.0, 2.0)
     surface: str = "plane"
     size: Any = (1.0, 1.0)
 
-    def _validate(self, path, vertices: int):
+    def _validate(self, path):
         s = _errors()
-        if self.uv is None:
-            raise s.SceneError(f"{path}.uv", "required: one (u, v) per vertex")
-        object.__setattr__(self, "uv", s._array(f"{path}.uv", self.uv, shape=(None, 2), limit=MAX_UV))
-        if self.uv.shape[0] != vertices:
-            raise s.SceneError(f"{path}.uv", f"{self.uv.shape[0]} (u, v) pairs for {vertices} vertices")
         s._choice(f"{path}.height", self.height, HEIGHTS)
         s._choice(f"{path}.surface", self.surface, SURFACES)
         object.__setattr__(self, "amplitude", s._float(f"{path}.amplitude", self.amplitude, 0.0, 1.0))
@@ -111,7 +107,11 @@ def validate_draw(draw, path: str) -> None:
             raise s.SceneError(f"{path}.bump", f"expected a bump object, got {s._short(draw.bump)}")
         if draw.shading != "phong":
             raise s.SceneError(f"{path}.bump", f"needs 'phong' shading (per-sample normals), got {draw.shading!r}")
-        draw.bump._validate(f"{path}.bump", draw.mesh.positions.shape[0])
+        if draw.mesh.uvs is None:
+            raise s.SceneError(f"{path}.mesh.uvs", "required for a bump map: the (u, v) of each vertex")
+        if np.abs(draw.mesh.uvs).max(initial=0.0) > MAX_UV:
+            raise s.SceneError(f"{path}.mesh.uvs", f"a bump map's (u, v) must lie within ±{MAX_UV:g}")
+        draw.bump._validate(f"{path}.bump")
     if draw.lod is not None:
         if not isinstance(draw.lod, Lod):
             raise s.SceneError(f"{path}.lod", f"expected a lod object, got {s._short(draw.lod)}")

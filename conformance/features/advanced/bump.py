@@ -44,7 +44,7 @@ def _point_and_normal(surface, size, u, v):
 
 
 def surface_patch(surface, cells, window=None, size=None, color=(1.0, 0.9, 0.75, 1.0)):
-    """(mesh, uv) of a cells×cells grid over the (u, v) window of the surface."""
+    """A cells×cells grid over the (u, v) window of the surface, each vertex's (u, v) in uvs."""
     (u0, u1), (v0, v1) = window or WINDOWS[surface]
     size = size or SIZES[surface]
     pos, nor, uv = [], [], []
@@ -60,16 +60,16 @@ def surface_patch(surface, cells, window=None, size=None, color=(1.0, 0.9, 0.75,
         for i in range(cells):
             a = j * (cells + 1) + i
             idx += [a, a + 1, a + cells + 2, a, a + cells + 2, a + cells + 1]
-    return b.mesh(pos, [color] * len(pos), indices=idx, normals=nor), uv
+    return replace(b.mesh(pos, [color] * len(pos), indices=idx, normals=nor), uvs=uv)
 
 
 def bump_draw(surface, height, amplitude, frequency, cells=6, material=None, model=None, window=None):
-    m, uv = surface_patch(surface, cells, window)
+    m = surface_patch(surface, cells, window)
     mat = material or Material(color=(1.0, 1.0, 1.0, 1.0), ka=0.15, kd=0.7, ks=0.4, shininess=16.0)
     if model is None:
         model = g.identity() if surface == "plane" else UPRIGHT
     d = b.make_draw(m, model=model, material=mat, shading="phong")
-    return replace(d, bump=Bump(uv=uv, height=height, amplitude=float(amplitude),
+    return replace(d, bump=Bump(height=height, amplitude=float(amplitude),
                                 frequency=tuple(map(float, frequency)), surface=surface,
                                 size=SIZES[surface]))
 
