@@ -19,10 +19,11 @@ from collections import OrderedDict
 import numpy as np
 
 from backends.base import BackendUnavailable, Frame, Unsupported
+from conformance.contract.advanced import HEIGHTS, SURFACES
 from conformance.contract.precision import Precision
 from conformance.contract.scene import Scene
 
-from . import glsl, rawgl
+from . import glsl, lod, rawgl
 
 INSTALL_HINT = "apt-get install libegl1 libgl1-mesa-dri"
 SOFTWARE_DRIVERS = ("llvmpipe", "softpipe", "swrast")
@@ -407,7 +408,7 @@ class ModernglBackend:
                               depth_mode=target.depth_mode,
                               remap_z=not self.clip_control,
                               flip_y=self.y_flip == "shader",
-                              planted=self.PLANTED)
+                              planted=self.PLANTED, bump=draw.bump is not None)
         prog = self._program(key)
 
         # World matrix W = model . N_leaf ... N_root, then W . view, in float64 on the CPU.
@@ -427,6 +428,12 @@ class ModernglBackend:
             if lights:
                 _set(prog, "u_light_color", np.array([l[1] for l in lights]))
                 _set(prog, "u_light_vec", np.array([l[2] for l in lights]))
+        if draw.bump is not None:
+            _set_int(prog, "u_height_kind", HEIGHTS.index(draw.bump.height))
+            _set_int(prog, "u_surface_kind", SURFACES.index(draw.bump.surface))
+            _set(prog, "u_amplitude", draw.bump.amplitude)
+            _set(prog, "u_frequency", draw.bump.frequency)
+            _set(prog, "u_size", draw.bump.size)
         if target.depth_mode == "w":
             _set(prog, "u_w_near", target.w_range[0])
             _set(prog, "u_w_far", target.w_range[1])
@@ -438,13 +445,16 @@ class ModernglBackend:
             pos = np.hstack([pos, np.ones((n, 1))])
         normals = mesh.normals if mesh.normals is not None else np.zeros((n, 3))
         colors = mesh.colors if mesh.colors is not None else np.ones((n, 4))
-        data = np.hstack([pos, normals, colors]).astype(np.float32)
+        columns, layout, names = [pos, normals, colors], "4f 3f 4f", glsl.ATTRIBUTES
+        if draw.bump is not None:
+            columns, layout, names = columns + [mesh.uvs], layout + " 2f", glsl.BUMP_ATTRIBUTES
+        data = np.hstack(columns).astype(np.float32)
         vbo = self._keep(ctx.buffer(data.tobytes()))
         ibo = None
         if mesh.indices is not None:
             ibo = self._keep(ctx.buffer(np.asarray(mesh.indices, dtype=np.uint32).tobytes()))
         vao = self._keep(ctx.vertex_array(
-            prog, [(vbo, "4f 3f 4f", *glsl.ATTRIBUTES)], index_buffer=ibo,
+            prog, [(vbo, layout, *names)], index_buffer=ibo,
             index_element_size=4, skip_errors=True))
 
         state = draw.state
@@ -518,6 +528,13 @@ class ModernglBackend:
         if stencil is not None:
             stencil = np.ascontiguousarray(stencil.reshape(h, k, w, k)[:, c, :, c])
         return resolved, depth, stencil
+
+
+def _set_int(prog, name, value: int) -> None:
+    """Write an int uniform if the compiler kept it."""
+    member = prog.get(name, None)
+    if member is not None:
+        member.value = int(value)
 
 
 def _set(prog, name, value) -> None:

@@ -39,10 +39,11 @@ from dataclasses import dataclass
 
 MAX_LIGHTS = 8
 ATTRIBUTES = ("in_position", "in_normal", "in_color")
+BUMP_ATTRIBUTES = ATTRIBUTES + ("in_uv",)
 # Planted bugs (backends/moderngl_backend/planted.py), each one change of the generated source;
 # they exist to prove that the suite detects them on a real driver.
 PLANTED = ("truncate-color", "modelview-normals", "perspective-depth", "ungated-specular",
-           "specular-times-material")
+           "specular-times-material", "bump-dv-sign")
 
 
 @dataclass(frozen=True)
@@ -53,6 +54,7 @@ class ProgramKey:
     remap_z: bool = False   # True when glClipControl is missing
     flip_y: bool = True     # negate clip y: window y then points down, like the spec's
     planted: tuple = ()     # names from PLANTED; empty for the real backend
+    bump: bool = False      # phong with a bump-mapped normal (docs/spec.md, Bump mapping)
 
     @property
     def lit(self) -> bool:
@@ -90,6 +92,57 @@ _LIGHT_TERM = """    {{
 """
 
 
+_BUMP = """
+uniform int u_height_kind;      // 0 sines, 1 ridges
+uniform int u_surface_kind;     // 0 plane, 1 sphere, 2 torus
+uniform float u_amplitude;
+uniform vec2 u_frequency;
+uniform vec2 u_size;
+uniform mat3 u_normal_matrix;
+const float TWO_PI = 6.283185307179586;
+const float PI = 3.141592653589793;
+const float FD_STEP = 1.0 / 256.0;   // central differences, as hardware differences texels
+
+float height(vec2 q) {{
+    if (u_height_kind == 0)
+        return u_amplitude * sin(TWO_PI * u_frequency.x * q.x) * sin(TWO_PI * u_frequency.y * q.y);
+    return u_amplitude * sin(TWO_PI * dot(u_frequency, q));
+}}
+
+// The surface tangents S_u, S_v in closed form.
+void tangents(vec2 q, out vec3 su, out vec3 sv) {{
+    float a = u_size.x, b = u_size.y;
+    if (u_surface_kind == 0) {{
+        su = vec3(2.0 * a, 0.0, 0.0);
+        sv = vec3(0.0, 2.0 * b, 0.0);
+        return;
+    }}
+    float ca = cos(TWO_PI * q.x), sa = sin(TWO_PI * q.x);
+    if (u_surface_kind == 1) {{
+        float cp = cos(PI * q.y), sp = sin(PI * q.y);
+        su = TWO_PI * a * vec3(-sa * sp, ca * sp, 0.0);
+        sv = PI * a * vec3(ca * cp, sa * cp, sp);
+        return;
+    }}
+    float cb = cos(TWO_PI * q.y), sb = sin(TWO_PI * q.y);
+    su = TWO_PI * (a + b * cb) * vec3(-sa, ca, 0.0);
+    sv = TWO_PI * b * vec3(-sb * ca, -sb * sa, cb);
+}}
+
+// Blinn's perturbed normal N + (b_u (N x S_v) - b_v (N x S_u)) / |N|, N = S_u x S_v, to view space.
+vec3 bumped_normal(vec2 q) {{
+    vec2 du = vec2(FD_STEP, 0.0), dv = vec2(0.0, FD_STEP);
+    float bu = (height(q + du) - height(q - du)) / (2.0 * FD_STEP);
+    float bv = {bv_sign}(height(q + dv) - height(q - dv)) / (2.0 * FD_STEP);
+    vec3 su, sv;
+    tangents(q, su, sv);
+    vec3 n = cross(su, sv);
+    vec3 p = n + (bu * cross(n, sv) - bv * cross(n, su)) / length(n);
+    return p * u_normal_matrix;
+}}
+"""
+
+
 def _lighting(key: ProgramKey) -> str:
     n = len(key.lights)
     if n:
@@ -123,6 +176,8 @@ in vec4 in_color;
         src.append(f"{qual}out vec4 v_rgba;\n")
     elif key.shading == "phong":
         src.append("out vec3 v_position_view;\nout vec3 v_normal_view;\nout vec4 v_color;\n")
+        if key.bump:
+            src.append("in vec2 in_uv;\nout vec2 v_uv;\n")
     else:
         src.append("out vec4 v_color;\n")
     if _perspective_depth(key):
@@ -144,6 +199,8 @@ in vec4 in_color;
         body.append("    v_rgba = vec4(shade(P, normalize(n_view), C.rgb), C.a);\n")
     elif key.shading == "phong":
         body.append("    v_position_view = P;\n    v_normal_view = normalize(n_view);\n    v_color = C;\n")
+        if key.bump:
+            body.append("    v_uv = in_uv;\n")
     else:
         body.append("    v_color = C;\n")
     src.append("void main() {\n" + "".join(body) + "}\n")
@@ -161,7 +218,12 @@ def fragment_shader(key: ProgramKey) -> str:
     elif key.shading == "phong":
         src.append("in vec3 v_position_view;\nin vec3 v_normal_view;\nin vec4 v_color;\n")
         src.append(_lighting(key))
-        colour = "vec4(shade(v_position_view, normalize(v_normal_view), v_color.rgb), v_color.a)"
+        normal = "v_normal_view"
+        if key.bump:
+            src.append("in vec2 v_uv;\n")
+            src.append(_BUMP.format(bv_sign="-" if "bump-dv-sign" in key.planted else ""))
+            normal = "bumped_normal(v_uv)"
+        colour = f"vec4(shade(v_position_view, normalize({normal}), v_color.rgb), v_color.a)"
     else:
         src.append("in vec4 v_color;\n")
         colour = "v_color"
@@ -188,6 +250,8 @@ def sources(key: ProgramKey) -> tuple:
     """(vertex shader, fragment shader) for one fixed-function state."""
     if key.shading not in ("unlit", "flat", "gouraud", "phong"):
         raise ValueError(f"unknown shading {key.shading!r}")
+    if key.bump and key.shading != "phong":
+        raise ValueError("a bump map needs phong shading")
     unknown = set(key.planted) - set(PLANTED)
     if unknown:
         raise ValueError(f"unknown planted bug(s) {sorted(unknown)}")

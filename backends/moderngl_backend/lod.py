@@ -23,7 +23,7 @@ def _level(scene, pas, draw, wrong_way: bool) -> int:
         w = float(eye @ np.asarray(pas.projection, dtype=np.float64)[:, 3])
         value = lod.radius * abs(pas.projection[1][1]) * scene.target.height / (2.0 * w) if w > 0 else 0.0
         passed = [value < t for t in lod.thresholds]
-    return sum(p != wrong_way for p in passed)
+    return int(sum(p != wrong_way for p in passed))
 
 
 def resolve(scene, wrong_way: bool = False):

@@ -40,6 +40,19 @@ class SpecularTimesMaterialGL(ModernglBackend):
     PLANTED = ("specular-times-material",)
 
 
-PLANTED = (TruncatedColorGL, ModelViewNormalsGL, PerspectiveDepthGL, UngatedSpecularGL, SpecularTimesMaterialGL)
+class BumpDvSignGL(ModernglBackend):
+    """The bump map's ∂b/∂v is taken with its sign flipped in the fragment shader."""
+    name = "planted-gl-bump-dv-sign"
+    PLANTED = ("bump-dv-sign",)
+
+
+class LodReversedGL(ModernglBackend):
+    """The application's LoD thresholds compared the wrong way (near objects drawn coarse)."""
+    name = "planted-gl-lod-reversed"
+    LOD_WRONG_WAY = True
+
+
+PLANTED = (TruncatedColorGL, ModelViewNormalsGL, PerspectiveDepthGL, UngatedSpecularGL, SpecularTimesMaterialGL,
+           BumpDvSignGL, LodReversedGL)
 
 __all__ = [cls.__name__ for cls in PLANTED] + ["PLANTED"]

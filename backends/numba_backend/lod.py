@@ -29,7 +29,7 @@ def _rule_level(scene, pas, draw, reversed_compare: bool) -> int:
         beyond = [metric < t for t in lod.thresholds]
     if reversed_compare:                        # planted: the threshold compared the wrong way
         beyond = [not b for b in beyond]
-    return sum(beyond)
+    return int(sum(beyond))
 
 
 def resolve(scene, reversed_compare: bool = False):
