@@ -41,6 +41,10 @@ CASES = {
     GL + "PerspectiveDepthGL": (("depth.test",), ("raster.interpolation",), True),
     GL + "UngatedSpecularGL": (("light.phong",), ("mesh.triangles",), False),
     GL + "SpecularTimesMaterialGL": (("light.phong",), ("mesh.triangles",), False),
+    NUMBA + "BumpDvSignFlipped": (("bump.map",), ("lod.select", "shade.phong"), True),
+    NUMBA + "LodThresholdReversed": (("lod.select",), ("bump.map", "mesh.triangles"), True),
+    GL + "BumpDvSignGL": (("bump.map",), ("lod.select",), True),
+    GL + "LodReversedGL": (("lod.select",), ("bump.map",), True),
 }
 
 
