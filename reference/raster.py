@@ -23,7 +23,7 @@ import jax.numpy as jnp
 from jax import lax
 
 from . import jaxconfig  # noqa: F401  (x64 and the compilation cache, before any tracing)
-from . import bump, lighting, quantize
+from . import bump, envmap, lighting, quantize
 
 _TRACES = [0]
 CLIP_SLACK = 1e-12     # float64 noise allowed at the near/far planes (the clip is inclusive)
@@ -100,6 +100,14 @@ def _shade_bump(att, t):
     return _shade_phong(jnp.concatenate([att[:4], n, att[7:]], axis=0), t)
 
 
+def _shade_env(env, att, t):
+    """Environment mapping (reference/envmap.py): C · env(R), the same in every variant (no
+    lighting, so no terminator)."""
+    N = lighting.normalize(jnp, att[4:7])
+    col = att[:4] * envmap.colour(env["envtex"], t["env"], N, att[7:10], att[18:20])
+    return jnp.broadcast_to(col[None], (3,) + col.shape)
+
+
 def _edge_setup(t):
     """Per-triangle scalars: signed edge coefficients (a, b, c) per edge, |det|, and the
     window-space planes of z_ndc (lz) and 1/w (lw)."""
@@ -126,7 +134,7 @@ def _window_depth(env, lz, lw, X, Y, ox, oy):
     return zn, lax.cond(env["depth_mode"] == 1, w_depth, lambda: zn)
 
 
-def _window_shading(env, t, X, Y, ox, oy, V, attrs, z, with_bump=False):
+def _window_shading(env, t, X, Y, ox, oy, V, attrs, z, with_bump=False, with_env=False):
     """The differentiable part of a window: colour variants (3, 4, wh, ww) at the unmoved
     samples and depth (K, wh, ww) at the candidates' samples, as functions of the vertex rows
     V, the attributes and clip z (the inputs of the sensitivity's tangent directions)."""
@@ -145,11 +153,12 @@ def _window_shading(env, t, X, Y, ox, oy, V, attrs, z, with_bump=False):
         lambda: variants(att),
         lambda: jnp.broadcast_to(variants(attrs[2])[:, :, None, None], (3, 4) + att.shape[1:]),
         lambda: _shade_phong(att, t),
-    ] + ([lambda: _shade_bump(att, t)] if with_bump else []))
+    ] + ([lambda: _shade_bump(att, t)] if with_bump else [lambda: _shade_phong(att, t)] if with_env else [])
+      + ([lambda: _shade_env(env, att, t)] if with_env else []))
     return col, _window_depth(env, lz, lw, X, Y, ox, oy)[1]
 
 
-def _fold_window(env, t, setup, xs, ys, state, with_bump=False):
+def _fold_window(env, t, setup, xs, ys, state, with_bump=False, with_env=False):
     """Fold one triangle into one window of samples (xs (ww,), ys (wh,)) of every candidate.
 
     state = (colour (4,K,wh,ww), depth as stored (K,wh,ww), the geometry id that stored it
@@ -180,7 +189,7 @@ def _fold_window(env, t, setup, xs, ys, state, with_bump=False):
     def draw(state):
         color, dq, gid, sens_c, sens_d = state
         # values and forward-mode derivatives along the tangent directions at once
-        shading = partial(_window_shading, env, t, X, Y, ox, oy, with_bump=with_bump)
+        shading = partial(_window_shading, env, t, X, Y, ox, oy, with_bump=with_bump, with_env=with_env)
         primals = (t["V"], t["attrs"], t["z"])
         (col, depth), (tcol, tdepth) = jax.vmap(
             lambda dV, dA, dZ: jax.jvp(shading, primals, (dV, dA, dZ)), out_axes=(None, 0)
@@ -231,7 +240,7 @@ def _tangents(env, t, with_bump=False):
     return tV, tA, tZ
 
 
-def _step(env, xs, ys, win, with_bump, carry, t):
+def _step(env, xs, ys, win, with_bump, with_env, carry, t):
     """Fold one triangle into the tile: clear if its pass starts here, then visit only the
     aligned windows of win = (wh, ww) samples that its (δ-widened) bounding box touches."""
     wh, ww = win
@@ -267,7 +276,7 @@ def _step(env, xs, ys, win, with_bump, carry, t):
         part = tuple(lax.dynamic_slice(a, (z0,) * (a.ndim - 2) + (oy, ox), a.shape[:-2] + (wh, ww))
                      for a in state)
         part = _fold_window(env, t, setup, lax.dynamic_slice(xs, (ox,), (ww,)),
-                            lax.dynamic_slice(ys, (oy,), (wh,)), part, with_bump)
+                            lax.dynamic_slice(ys, (oy,), (wh,)), part, with_bump, with_env)
         return tuple(lax.dynamic_update_slice(a, p, (z0,) * (a.ndim - 2) + (oy, ox))
                      for a, p in zip(state, part))
 
@@ -295,8 +304,8 @@ def _samples(env, th, tw):
 WINDOW = 8
 
 
-@partial(jax.jit, static_argnames=("th", "tw", "with_bump"))
-def tile_program(tri, env, th, tw, with_bump=False):
+@partial(jax.jit, static_argnames=("th", "tw", "with_bump", "with_env"))
+def tile_program(tri, env, th, tw, with_bump=False, with_env=False):
     """Render one th×tw tile of samples for every candidate.
 
     th and tw must be multiples of min(WINDOW, th) and min(WINDOW, tw). Returns colour
@@ -313,5 +322,5 @@ def tile_program(tri, env, th, tw, with_bump=False):
     init = (jnp.broadcast_to(clear[:, None, None, None], (4, K, th, tw)),
             jnp.full((K, th, tw), env["clear_dq"]), jnp.full((K, th, tw), -1, dtype=jnp.int32),
             jnp.zeros((4, K, th, tw)), jnp.zeros((K, th, tw)))
-    (color, dq, _, sens_c, sens_d), _ = lax.scan(partial(_step, env, xs, ys, win, with_bump), init, tri)
+    (color, dq, _, sens_c, sens_d), _ = lax.scan(partial(_step, env, xs, ys, win, with_bump, with_env), init, tri)
     return color, dq, jnp.max(sens_c, axis=1), jnp.max(sens_d, axis=0)

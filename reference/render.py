@@ -14,9 +14,9 @@ import numpy as np
 from conformance.contract.precision import Precision
 from conformance.contract.scene import Scene
 
-from . import ambiguity, lod, quantize, raster
+from . import ambiguity, envmap, lod, quantize, raster
 from conformance.contract.expectation import Expectation
-from .triangle_setup import SHADE_BUMP, SnapModel, bucket, build_table, pad_rows
+from .triangle_setup import SHADE_BUMP, SHADE_ENV, SnapModel, bucket, build_table, pad_rows
 
 TILE = 128
 
@@ -87,6 +87,9 @@ def render(scene: Scene, precision: Precision | None = None) -> Expectation:
         keep.append(np.flatnonzero(hit | table["clear_c"] | table["clear_d"]))
     size = bucket(max(len(i) for i in keep))
     with_bump = bool(np.any(table["valid"] & (table["shade"] == SHADE_BUMP)))   # its own programs
+    with_env = bool(np.any(table["valid"] & (table["shade"] == SHADE_ENV)))
+    if with_env:
+        env["envtex"] = envmap.stack_textures(envmap.textures_used(scene))
 
     Kc = ambiguity.N_CANDIDATES
     color_s = np.empty((Kc, Hs + th, Ws + tw, 4))
@@ -96,7 +99,7 @@ def render(scene: Scene, precision: Precision | None = None) -> Expectation:
     for (y0, x0), index in zip(tiles, keep):
         rows = pad_rows(table, index, size)
         out = raster.tile_program(rows, dict(env, x0=np.float64(x0), y0=np.float64(y0)), th=th, tw=tw,
-                                  with_bump=with_bump)
+                                  with_bump=with_bump, with_env=with_env)
         c, d, sc, sd = (np.asarray(o) for o in out)
         color_s[:, y0:y0 + th, x0:x0 + tw] = c.transpose(1, 2, 3, 0)
         depth_s[:, y0:y0 + th, x0:x0 + tw] = d

@@ -29,10 +29,10 @@ from conformance.contract.advanced import HEIGHTS, SURFACES
 from conformance.contract.precision import Precision
 from conformance.contract.scene import CULL_MODES, DEPTH_FUNCS, Scene
 
-from . import bump, lighting, transform
+from . import bump, envmap, lighting, transform
 from .assembly import triangle_indices
 
-SHADE_INTERP, SHADE_FLAT, SHADE_PHONG, SHADE_BUMP = 0, 1, 2, 3
+SHADE_INTERP, SHADE_FLAT, SHADE_PHONG, SHADE_BUMP, SHADE_ENV = 0, 1, 2, 3, 4
 N_ATTR = 22                     # RGBA, normal (3), position (3), RGBA more / less highlight,
                                 # bump (u, v), bump derivative offsets (2, zero: tangent inputs)
 MAX_2D_COORD = 2.0 ** 40        # beyond this many pixels the 2DH form is better conditioned
@@ -40,7 +40,7 @@ GRID_NOISE = 2.0 ** -32         # float64 noise below this (relative) is snapped
 
 FIELDS = ("V", "cr", "det", "q", "z", "attrs", "mat", "lkind", "lvec", "lcol", "nl", "shade",
           "valid", "cull", "test", "func", "write", "delta", "clear_c", "clear_d", "bbox", "gid",
-          "nl_eps", "bump")
+          "nl_eps", "bump", "env")
 
 
 @dataclass
@@ -139,7 +139,7 @@ def _empty(n: int) -> dict:
             "func": np.zeros(n, i4), "write": np.zeros(n, b), "delta": np.zeros(n, f8),
             "clear_c": np.zeros(n, b), "clear_d": np.zeros(n, b), "bbox": np.zeros((n, 4), f8),
             "gid": np.full(n, -1, i4), "nl_eps": np.zeros(n, f8),
-            "bump": np.zeros((n, bump.N_PARAMS), f8), "_key": np.full((n, 13), np.nan, f8)}
+            "bump": np.zeros((n, bump.N_PARAMS), f8), "env": np.zeros((n, envmap.N_PARAMS), f8), "_key": np.full((n, 13), np.nan, f8)}
 
 
 def _draw_rows(scene: Scene, pas, draw, lights, snap: SnapModel, has_depth: bool,
@@ -172,8 +172,8 @@ def _draw_rows(scene: Scene, pas, draw, lights, snap: SnapModel, has_depth: bool
         if draw.shading == "flat":
             shade = SHADE_FLAT
     elif draw.shading == "phong":
-        shade = SHADE_PHONG if draw.bump is None else SHADE_BUMP
-    uv = np.zeros((nv, 2)) if draw.bump is None else np.asarray(mesh.uvs, dtype=np.float64)
+        shade = SHADE_BUMP if draw.bump is not None else SHADE_ENV if draw.envmap is not None else SHADE_PHONG
+    uv = np.zeros((nv, 2)) if mesh.uvs is None else np.asarray(mesh.uvs, dtype=np.float64)
     attrs_v = np.concatenate([colours[0], N, P, colours[1], colours[2], uv, np.zeros((nv, 2))], axis=1)
 
     n = tri.shape[0]
@@ -210,7 +210,9 @@ def _draw_rows(scene: Scene, pas, draw, lights, snap: SnapModel, has_depth: bool
     rows["delta"][:] = np.where(exact, 0.0, snap.delta)
     if shade == SHADE_BUMP:
         rows["bump"][:] = _bump_params(draw.bump, mesh.uvs, world_view, snap)
-    if shade in (SHADE_PHONG, SHADE_BUMP):
+    if shade == SHADE_ENV:
+        rows["env"][:] = _env_params(scene, draw.envmap)
+    if shade in (SHADE_PHONG, SHADE_BUMP, SHADE_ENV):
         # N·L at a sample moves with the snap: bound |∇N| by the normals' spread over the
         # shortest edge (pixels) of the triangle.
         tn = N[tri]
@@ -239,6 +241,20 @@ def _bump_params(bp, uvs, world_view, snap: SnapModel) -> np.ndarray:
     return np.array([HEIGHTS.index(bp.height), SURFACES.index(bp.surface), bp.amplitude,
                      *np.asarray(bp.frequency, dtype=np.float64), a, b,
                      *transform.normal_matrix(world_view).reshape(9), error])
+
+
+def _env_params(scene, env) -> np.ndarray:
+    """One draw's row of environment-map parameters (envmap.N_PARAMS)."""
+    names = [t.name for t in envmap.textures_used(scene)]
+    tex = scene.texture(env.texture)
+    w, h = tex.size
+    if env.bump_texture is None:
+        bump_row = [-1.0, 1.0, 1.0]
+    else:
+        bw, bh = scene.texture(env.bump_texture).size
+        bump_row = [names.index(env.bump_texture), bw, bh]
+    return np.array([1.0 if env.mapping == "sphere" else 2.0, names.index(env.texture), w, h, *bump_row,
+                     *np.asarray(env.bump_matrix, dtype=np.float64).reshape(4)])
 
 
 def build_table(scene: Scene, snap: SnapModel) -> dict:

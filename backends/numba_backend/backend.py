@@ -19,12 +19,12 @@ import numba
 import numpy as np
 
 from backends.base import Frame, Unsupported
-from conformance.contract.advanced import HEIGHTS, SURFACES, Bump, Lod
+from conformance.contract.advanced import HEIGHTS, SURFACES, Bump, Envmap, Lod
 from conformance.contract.precision import Precision
 from conformance.contract.scene import (CULL_MODES, DEPTH_FUNCS, SHADINGS, TOPOLOGIES, Draw, Light, Material,
                                Mesh, Node, Pass, RenderState, Scene, Target)
 
-from . import bump
+from . import bump, envmap
 from . import kernels as K
 from . import lod
 
@@ -33,17 +33,17 @@ CAPABILITIES = frozenset({
     "scenegraph.hierarchy", "projection.orthographic", "projection.perspective", "clip.frustum",
     "raster.coverage", "raster.interpolation", "depth.test", "depth.precision", "light.phong",
     "shade.flat", "shade.gouraud", "shade.phong", "aa.supersample", "robust.degenerate", "robust.extreme",
-    "lod.select", "bump.map",
+    "lod.select", "bump.map", "envmap.sphere", "envmap.cube", "envmap.bump",
 })
 
 # The fields of the Scene contract this renderer understands; any other field (a later
 # family's) with a non-default value makes render() raise Unsupported instead of guessing.
 _KNOWN_FIELDS = {
-    Scene: {"target", "passes", "nodes", "meta", "lod_budget"},
+    Scene: {"target", "passes", "nodes", "meta", "lod_budget", "textures"},
     Target: {"width", "height", "color_format", "depth_format", "depth_mode", "w_range",
              "stencil_bits", "supersample", "clear_color", "clear_depth", "clear_stencil"},
     Pass: {"view", "projection", "lights", "draws", "clear"},
-    Draw: {"mesh", "model", "node", "material", "shading", "state", "bump", "lod"},
+    Draw: {"mesh", "model", "node", "material", "shading", "state", "bump", "lod", "envmap"},
     Mesh: {"positions", "normals", "colors", "indices", "topology", "uvs"},
     Material: {"color", "ka", "kd", "ks", "shininess"},
     RenderState: {"depth_test", "depth_func", "depth_write", "cull"},
@@ -51,6 +51,7 @@ _KNOWN_FIELDS = {
     Node: {"name", "matrix", "children"},
     Bump: {"height", "amplitude", "frequency", "surface", "size"},
     Lod: {"levels", "rule", "thresholds", "center", "radius"},
+    Envmap: {"texture", "mapping", "bump_texture", "bump_matrix"},
 }
 _KNOWN_COLOR = ("rgba8", "rgba32f")
 _DEPTH_KIND = {"none": 0, "d16": 1, "d24": 2, "d32f": 3}
@@ -103,6 +104,7 @@ class NumbaBackend:
                  normal_matrix: str = "inverse-transpose", depth_interpolation: str = "window",
                  coverage_epsilon: float = 0.0, specular_gate: bool = True,
                  specular_color: str = "light", lod_compare: str = "spec", bump_dv_sign: float = 1.0,
+                 cube_faces: str = "spec", reflection_space: str = "eye",
                  warm_up: bool = True, **options):
         _choose("fill_rule", fill_rule, ("top-left", "bottom-right"))
         _choose("interpolation", interpolation, ("perspective", "affine"))
@@ -113,6 +115,10 @@ class NumbaBackend:
         _choose("lod_compare", lod_compare, ("spec", "reversed"))
         _choose("bump_dv_sign", bump_dv_sign, (1.0, -1.0))
         self._lod_reversed = lod_compare == "reversed"
+        _choose("cube_faces", cube_faces, ("spec", "swap-x"))
+        _choose("reflection_space", reflection_space, ("eye", "world"))
+        self._swap_faces = 1 if cube_faces == "swap-x" else 0
+        self._world_reflection = reflection_space == "world"
         self._bump_dv_sign = float(bump_dv_sign)
         if not 0.0 <= coverage_epsilon < 1.0:
             raise ValueError(f"coverage_epsilon {coverage_epsilon!r} is not in [0, 1) pixels")
@@ -212,6 +218,9 @@ class NumbaBackend:
         color[...] = clear_c
         depth = np.full((hs, ws) if depth_kind else (1, 1), clear_d, np.float64)
 
+        env_names = sorted({n for p in scene.passes for d in p.draws if d.envmap is not None
+                            for n in (d.envmap.texture, d.envmap.bump_texture) if n is not None})
+        envtex = envmap.stack([scene.texture(n) for n in env_names])
         ntx = (ws + K.TILE - 1) // K.TILE
         nty = (hs + K.TILE - 1) // K.TILE
         n_tris = 0
@@ -229,15 +238,19 @@ class NumbaBackend:
             dint = np.zeros((max(len(p.draws), 1), 4), np.int64)
             dmat = np.zeros((max(len(p.draws), 1), 8), F32)
             dbump = np.zeros((max(len(p.draws), 1), bump.N_PARAMS), F32)
+            denv = np.zeros((max(len(p.draws), 1), envmap.N_PARAMS), F32)
             for di, d in enumerate(p.draws):
                 st = d.state
                 dint[di, 0] = 1 if (st.depth_test and depth_kind) else 0
                 dint[di, 1] = self._func_map[DEPTH_FUNCS.index(st.depth_func)]
                 dint[di, 2] = 1 if st.depth_write else 0
-                dint[di, 3] = SHADINGS.index(d.shading) if d.bump is None else K.SHADE_BUMP
+                dint[di, 3] = (K.SHADE_BUMP if d.bump is not None else K.SHADE_ENV if d.envmap is not None
+                               else SHADINGS.index(d.shading))
                 m = d.material
                 dmat[di, :4] = np.asarray(m.color, dtype=F32)
                 dmat[di, 4:] = np.array([m.ka, m.kd, m.ks, m.shininess], dtype=F32)
+                if d.envmap is not None:
+                    denv[di] = self._env_row(scene, d.envmap, env_names)
                 out = self._geometry(scene, d, view, proj, dmat[di], lights, ws, hs, dbump[di])
                 if out is not None and out[0].shape[0]:
                     parts.append((di, out))
@@ -259,7 +272,7 @@ class NumbaBackend:
                             cols[6], cols[7], cols[8], cols[9], tdraw, start, idx, dint, dmat,
                             lights, color, depth, color8, depth_kind, depth_mode, float(w_near),
                             float(w_far), self._affine, self._renorm, self._truncate, self._persp_depth,
-                            self._spec_mode, dbump, F32(self._bump_dv_sign))
+                            self._spec_mode, dbump, F32(self._bump_dv_sign), denv, envtex, self._swap_faces)
             finally:
                 numba.set_num_threads(threads)
             t_rast += time.perf_counter() - t1
@@ -296,6 +309,15 @@ class NumbaBackend:
                 out[i, 4:7] = ph[:3] / w if (w != 0 and w != 1) else ph[:3]
         return out
 
+    @staticmethod
+    def _env_row(scene, env, names) -> np.ndarray:
+        w, h = scene.texture(env.texture).size
+        bump_row = [-1, 1, 1]
+        if env.bump_texture is not None:
+            bump_row = [names.index(env.bump_texture), *scene.texture(env.bump_texture).size]
+        return np.array([1 if env.mapping == "sphere" else 2, names.index(env.texture), w, h, *bump_row,
+                         *np.asarray(env.bump_matrix).reshape(4)], F32)
+
     def _geometry(self, scene, d, view, proj, mat, lights, ws, hs, bump_row):
         mesh = d.mesh
         n = mesh.positions.shape[0]
@@ -326,10 +348,11 @@ class NumbaBackend:
             nrm = np.zeros((n, 3), F32)
         col = (np.ascontiguousarray(mesh.colors, dtype=F32) if mesh.colors is not None
                else np.ones((n, 4), F32))
-        uv = np.zeros((n, 2), F32)
+        uv = np.zeros((n, 2), F32) if mesh.uvs is None else np.ascontiguousarray(mesh.uvs, dtype=F32)
+        if d.envmap is not None:
+            shading = K.SHADE_ENV
         if d.bump is not None:
             shading = K.SHADE_BUMP
-            uv = np.ascontiguousarray(mesh.uvs, dtype=F32)
             bump_row[:] = np.concatenate([
                 [HEIGHTS.index(d.bump.height), SURFACES.index(d.bump.surface), d.bump.amplitude],
                 np.asarray(d.bump.frequency), np.asarray(d.bump.size), nmat.reshape(9)]).astype(F32)
@@ -337,6 +360,16 @@ class NumbaBackend:
         var = np.empty((n, K.NVAR), F32)
         with np.errstate(all="ignore"):
             K.vertex_stage(pos, nrm, col, uv, wv, proj, nmat, mat, lights, shading, clip, var, self._spec_mode)
+            if d.envmap is not None and self._world_reflection:
+                # planted: normal and eye vector in world space (the eye at its world position)
+                eye = np.linalg.inv(view.astype(np.float64))[3, :3]
+                wv_world = (world.astype(np.float64) @ g_translate(-eye)).astype(F32)
+                n_world = np.linalg.inv(world[:3, :3].astype(np.float64)).T.astype(F32)
+                world_var = np.empty_like(var)
+                K.vertex_stage(pos, nrm, col, uv, np.ascontiguousarray(wv_world), proj,
+                               np.ascontiguousarray(n_world), mat, lights, shading, np.empty_like(clip),
+                               world_var, self._spec_mode)
+                var[:, 4:10] = world_var[:, 4:10]
         seq = np.ascontiguousarray(mesh.sequence(), dtype=np.int64)
         return K.assemble(seq, TOPOLOGIES.index(mesh.topology), clip, var, ws, hs,
                           CULL_MODES.index(d.state.cull), self._fill, self._grow)
@@ -363,6 +396,13 @@ class NumbaBackend:
             # stencil operations are a later family: the buffer only ever holds its clear value
             stencil = np.full((h, w), tg.clear_stencil, np.uint8)
         return Frame(color=np.ascontiguousarray(c), depth=dep, stencil=stencil)
+
+
+def g_translate(t) -> np.ndarray:
+    """The row-vector translation matrix (translation in the fourth row)."""
+    m = np.eye(4)
+    m[3, :3] = t
+    return m
 
 
 def _choose(name, value, allowed):

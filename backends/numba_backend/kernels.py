@@ -25,7 +25,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from . import bump
+from . import bump, envmap
 
 SUBPIXEL_BITS = 8
 SUBPIXEL = 1 << SUBPIXEL_BITS          # fixed-point units per sample step
@@ -33,6 +33,7 @@ HALF = SUBPIXEL >> 1                   # a sample centre sits half a step in
 TILE = 8                               # tile side in samples
 NVAR = 12                              # varyings: rgba, normal xyz, view position xyz, bump (u, v)
 SHADE_BUMP = 4                         # dint's shading code of a bump-mapped Phong draw
+SHADE_ENV = 5                          # … and of an environment-mapped one
 MAX_POLY = 16                          # polygon buffer: 3 vertices + one per clip plane = 9
 MAX_FAN = 7                            # triangles a clipped 9-gon fans into
 SPEC_UNGATED = 1
@@ -171,7 +172,7 @@ def vertex_stage(pos, nrm, col, uv, wv, proj, nmat, mat, lights, shading, clip, 
         ny = nrm[i, 0] * nmat[0, 1] + nrm[i, 1] * nmat[1, 1] + nrm[i, 2] * nmat[2, 1]
         nz = nrm[i, 0] * nmat[0, 2] + nrm[i, 1] * nmat[1, 2] + nrm[i, 2] * nmat[2, 2]
         nx, ny, nz = normalize3(nx, ny, nz)
-        if shading == 3 or shading == SHADE_BUMP:
+        if shading == 3 or shading == SHADE_BUMP or shading == SHADE_ENV:
             var[i, 10] = uv[i, 0]
             var[i, 11] = uv[i, 1]
             var[i, 0] = cr
@@ -506,14 +507,15 @@ def depth_pass(func, incoming, stored):
 def rasterize(ws, hs, ea, eb, ec, eth, area, bbox, tz, tiw, tvar, tflat, tdraw,
               start, idx, dint, dmat, lights, color, depth, color8,
               depth_kind, depth_mode, w_near, w_far, affine, renorm, truncate, persp_depth, spec_mode,
-              dbump, dv_sign):
+              dbump, dv_sign, denv, envtex, swap_faces):
     """Tiles in parallel; inside a tile, triangles in submission order (API order per sample).
 
     The planted bugs among the arguments (all 0 when correct): affine (attributes interpolated
     in screen space), renorm = 0 (Phong normal not renormalised), truncate (RGBA8 by floor, not
     round), persp_depth (z/w interpolated perspective-correctly), spec_mode (see shade),
-    dv_sign = -1 (∂b/∂v of a bump map with its sign flipped). dbump: each draw's bump
-    parameters (bump.py).
+    dv_sign = -1 (∂b/∂v of a bump map with its sign flipped), swap_faces (cube faces +x and −x
+    exchanged). dbump, denv: each draw's bump and environment-map parameters (bump.py,
+    envmap.py); envtex: the stacked environment textures.
 
     dint rows: [depth test (already false without a depth buffer), func, write, shading].
     color holds the stored values (0..255 for rgba8, float for rgba32f); depth the stored
@@ -534,6 +536,7 @@ def rasterize(ws, hs, ea, eb, ec, eth, area, bbox, tz, tiw, tvar, tflat, tdraw,
         tx = tile % ntx
         ty = tile // ntx
         cval = np.empty(4, np.float32)
+        eval_ = np.empty(4, np.float32)
         for k in range(start[tile], start[tile + 1]):
             t = idx[k]
             i0 = max(bbox[t, 0], tx * TILE)
@@ -610,7 +613,7 @@ def rasterize(ws, hs, ea, eb, ec, eth, area, bbox, tz, tiw, tvar, tflat, tdraw,
                                 rs = one / (q0 + q1 + q2)
                                 for c in range(4):
                                     cval[c] = (q0 * tvar[t, 0, c] + q1 * tvar[t, 1, c] + q2 * tvar[t, 2, c]) * rs
-                                if shading == 3 or shading == SHADE_BUMP:
+                                if shading == 3 or shading == SHADE_BUMP or shading == SHADE_ENV:
                                     nx = (q0 * tvar[t, 0, 4] + q1 * tvar[t, 1, 4] + q2 * tvar[t, 2, 4]) * rs
                                     ny = (q0 * tvar[t, 0, 5] + q1 * tvar[t, 1, 5] + q2 * tvar[t, 2, 5]) * rs
                                     nz = (q0 * tvar[t, 0, 6] + q1 * tvar[t, 1, 6] + q2 * tvar[t, 2, 6]) * rs
@@ -623,13 +626,21 @@ def rasterize(ws, hs, ea, eb, ec, eth, area, bbox, tz, tiw, tvar, tflat, tdraw,
                                     ppz = (q0 * tvar[t, 0, 9] + q1 * tvar[t, 1, 9] + q2 * tvar[t, 2, 9]) * rs
                                     if renorm != 0:
                                         nx, ny, nz = normalize3(nx, ny, nz)
-                                    cr, cg, cb, ca = shade(ppx, ppy, ppz, nx, ny, nz,
-                                                           cval[0], cval[1], cval[2], cval[3],
-                                                           mat, lights, spec_mode)
-                                    cval[0] = cr
-                                    cval[1] = cg
-                                    cval[2] = cb
-                                    cval[3] = ca
+                                    if shading == SHADE_ENV:
+                                        eu = (q0 * tvar[t, 0, 10] + q1 * tvar[t, 1, 10] + q2 * tvar[t, 2, 10]) * rs
+                                        ev = (q0 * tvar[t, 0, 11] + q1 * tvar[t, 1, 11] + q2 * tvar[t, 2, 11]) * rs
+                                        envmap.lookup(envtex, denv[d], nx, ny, nz, ppx, ppy, ppz, eu, ev,
+                                                      swap_faces, eval_)
+                                        for c in range(4):
+                                            cval[c] = cval[c] * eval_[c]
+                                    else:
+                                        cr, cg, cb, ca = shade(ppx, ppy, ppz, nx, ny, nz,
+                                                               cval[0], cval[1], cval[2], cval[3],
+                                                               mat, lights, spec_mode)
+                                        cval[0] = cr
+                                        cval[1] = cg
+                                        cval[2] = cb
+                                        cval[3] = ca
                             for c in range(4):
                                 v = clamp01(cval[c])
                                 if color8 != 0 and truncate != 0:

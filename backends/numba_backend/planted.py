@@ -111,8 +111,25 @@ class LodThresholdReversed(NumbaBackend):
         super().__init__(lod_compare="reversed", **options)
 
 
+class CubeFacesSwapped(NumbaBackend):
+    """Cube-map faces +x and −x exchanged (a face table with two rows swapped)."""
+    name = "planted-cube-faces-swapped"
+
+    def __init__(self, **options):
+        super().__init__(cube_faces="swap-x", **options)
+
+
+class WorldSpaceReflection(NumbaBackend):
+    """The environment map indexed by the reflection computed in world space, not eye space."""
+    name = "planted-world-space-reflection"
+
+    def __init__(self, **options):
+        super().__init__(reflection_space="world", **options)
+
+
 PLANTED = (BottomRightFill, AffineInterpolation, TransposedMatrices, DepthFuncOffByOne,
            NoPhongRenormalize, TruncatedColor, ModelViewNormals, PerspectiveDepth, CoverageEpsilon,
-           UngatedSpecular, SpecularTimesMaterial, BumpDvSignFlipped, LodThresholdReversed)
+           UngatedSpecular, SpecularTimesMaterial, BumpDvSignFlipped, LodThresholdReversed,
+           CubeFacesSwapped, WorldSpaceReflection)
 
 __all__ = [cls.__name__ for cls in PLANTED] + ["PLANTED"]

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+ENV_MAPPINGS = ("sphere", "cube")
 HEIGHTS = ("sines", "ridges")            # A·sin(2π fu u)·sin(2π fv v),  A·sin(2π (fu u + fv v))
 SURFACES = ("plane", "sphere", "torus")
 LOD_RULES = ("distance", "size")
@@ -23,9 +24,10 @@ MAX_LOD_LEVELS = 8
 MAX_FREQUENCY = 16.0
 MAX_UV = 16.0
 MAX_LOD_BUDGET = 1 << 24
+MAX_ENV_SIDE = 256           # environment maps are looked up at level 0; keeps the kernels' inputs small
 # Fields left out of a scene's JSON while they hold their default (None), so that every
 # scene written before them keeps its text and its content hash (scene._OPTIONAL).
-OPTIONAL = {"bump": None, "lod": None, "lod_budget": None}
+OPTIONAL = {"bump": None, "lod": None, "lod_budget": None, "envmap": None}
 
 
 def _errors():
@@ -99,6 +101,54 @@ class Lod:
         object.__setattr__(self, "radius", s._float(f"{path}.radius", self.radius, 0.0, 1e12))
 
 
+@dataclass(frozen=True, eq=False)
+class Envmap:
+    """Environment mapping (docs/spec.md, "Environment mapping"): the fragment's colour is
+    C · env(R), R the eye-space reflection, looked up in `texture` (a 2d sphere map or a cube
+    texture of Scene.textures) with bilinear filtering, clamped to the edge, level 0.
+
+    bump_texture (envmap.bump, sphere maps only): a 2d texture read at mesh.uvs whose red and green
+    give (du, dv) = 2·texel − 1; the sphere-map coordinates move by bump_matrix · (du, dv).
+    """
+    texture: str = ""
+    mapping: str = "sphere"
+    bump_texture: Any = None
+    bump_matrix: Any = ((1.0, 0.0), (0.0, 1.0))
+
+    def _validate(self, path):
+        s = _errors()
+        if not isinstance(self.texture, str) or not self.texture:
+            raise s.SceneError(f"{path}.texture", "an environment map must name a texture")
+        s._choice(f"{path}.mapping", self.mapping, ENV_MAPPINGS)
+        if self.bump_texture is not None:
+            if not isinstance(self.bump_texture, str) or not self.bump_texture:
+                raise s.SceneError(f"{path}.bump_texture", f"expected a texture name, got {s._short(self.bump_texture)}")
+            if self.mapping != "sphere":
+                raise s.SceneError(f"{path}.bump_texture", "environment-map bump mapping offsets sphere-map coordinates")
+        object.__setattr__(self, "bump_matrix", s._array(f"{path}.bump_matrix", self.bump_matrix,
+                                                         shape=(2, 2), limit=16.0))
+
+
+def validate_envmap(draw, path: str, textures: dict) -> None:
+    """A draw's envmap against the scene's textures (called once those are known)."""
+    if draw.envmap is None:
+        return
+    s = _errors()
+    env = draw.envmap
+    want = "2d" if env.mapping == "sphere" else "cube"
+    for field_name, name, kind in (("texture", env.texture, want), ("bump_texture", env.bump_texture, "2d")):
+        if name is None:
+            continue
+        tex = textures.get(name)
+        if tex is None:
+            raise s.SceneError(f"{path}.envmap.{field_name}", f"unknown texture {name!r} "
+                               f"(textures: {', '.join(sorted(textures)) or 'none defined'})")
+        if tex.kind != kind or tex.procedural:
+            raise s.SceneError(f"{path}.envmap.{field_name}", f"texture {name!r} is not a {kind} texture with texels")
+        if max(tex.size) > MAX_ENV_SIDE:
+            raise s.SceneError(f"{path}.envmap.{field_name}", f"texture {name!r} is larger than {MAX_ENV_SIDE} texels")
+
+
 def validate_draw(draw, path: str) -> None:
     """The advanced fields of one draw: their own checks and how they combine with the rest."""
     s = _errors()
@@ -118,6 +168,16 @@ def validate_draw(draw, path: str) -> None:
         if draw.bump is not None:
             raise s.SceneError(f"{path}.lod", "a draw has levels of detail or a bump map, not both")
         draw.lod._validate(f"{path}.lod", draw.shading != "unlit")
+    if draw.envmap is not None:
+        if not isinstance(draw.envmap, Envmap):
+            raise s.SceneError(f"{path}.envmap", f"expected an envmap object, got {s._short(draw.envmap)}")
+        if draw.shading != "phong":
+            raise s.SceneError(f"{path}.envmap", f"needs 'phong' shading (per-sample normals), got {draw.shading!r}")
+        if draw.bump is not None or draw.lod is not None or draw.stages:
+            raise s.SceneError(f"{path}.envmap", "an environment-mapped draw has no bump map, levels or texture stages")
+        draw.envmap._validate(f"{path}.envmap")
+        if draw.envmap.bump_texture is not None and draw.mesh.uvs is None:
+            raise s.SceneError(f"{path}.mesh.uvs", "required for environment-map bump mapping")
 
 
 def validate_budget(value) -> Any:

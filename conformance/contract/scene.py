@@ -330,6 +330,7 @@ class Draw:
     stages: tuple = ()
     bump: Any = None               # advanced.Bump: bump mapping of a parametric surface
     lod: Any = None                # advanced.Lod: prepared levels of detail
+    envmap: Any = None             # advanced.Envmap: environment mapping
 
     def _validate(self, path):
         if not isinstance(self.mesh, Mesh):
@@ -421,6 +422,7 @@ class Scene:
                 self._check_node_path(f"passes[{i}].draws[{j}].node", d.node, names)
                 object.__setattr__(d, "stages", _texture.validate_stages(
                     f"passes[{i}].draws[{j}].stages", d.stages, d.mesh, textures))
+                advanced.validate_envmap(d, f"passes[{i}].draws[{j}]", textures)
         if not isinstance(self.meta, dict):
             raise SceneError("meta", "expected an object")
         object.__setattr__(self, "lod_budget", advanced.validate_budget(self.lod_budget))
@@ -532,6 +534,7 @@ _NESTED = {  # field name -> (dataclass, is a list)
     "lights": (Light, True), "draws": (Draw, True), "mesh": (Mesh, False),
     "material": (Material, False), "state": (RenderState, False),
     "bump": (advanced.Bump, False), "lod": (advanced.Lod, False), "levels": (Mesh, True),
+    "envmap": (advanced.Envmap, False),
 }
 
 # Fields added after conformance-scene/1 first shipped: left out of the JSON (and so of the

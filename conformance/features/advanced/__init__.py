@@ -6,8 +6,8 @@ primitives (a bump-mapped patch of two triangles, a level of one triangle).
 from __future__ import annotations
 
 from conformance.features import Feature
-from conformance.features.advanced import bump, lod
-from conformance.features.policies import GEOMETRY_POLICY, LIT_POLICY
+from conformance.features.advanced import bump, envmap, lod
+from conformance.features.policies import GEOMETRY_POLICY, INTERPOLATION_POLICY, LIT_POLICY
 
 FAMILY = "advanced"
 MIN_DRAWN_PIXELS = 2
@@ -18,6 +18,13 @@ FEATURES = tuple(Feature(id=fid, family=FAMILY, section=section, description=des
     ("bump.map", "Bump mapping",
      "normal perturbed by ∂b/∂u, ∂b/∂v of a height function along the surface tangents",
      LIT_POLICY, bump.directed, bump.strategy),
+    ("envmap.sphere", "Environment mapping", "sphere-mapped reflection of the eye-space reflection vector",
+     INTERPOLATION_POLICY, envmap.sphere_directed, envmap.sphere_strategy),
+    ("envmap.cube", "Environment mapping", "cube-mapped reflection, face selection and orientation (GL §8.13)",
+     INTERPOLATION_POLICY, envmap.cube_directed, envmap.cube_strategy),
+    ("envmap.bump", "Environment mapping",
+     "environment-map bump mapping: sphere-map coordinates offset by a 2×2 matrix times [du, dv]",
+     INTERPOLATION_POLICY, envmap.bump_directed, envmap.bump_strategy),
     ("lod.select", "Level of detail",
      "distance/size-driven choice among prepared levels; a global triangle budget",
      GEOMETRY_POLICY, lod.directed, lod.strategy),
