@@ -37,7 +37,7 @@ CAPABILITIES = frozenset({
     "depth.test", "depth.precision",
     "light.phong", "shade.flat", "shade.gouraud", "shade.phong",
     "aa.supersample", "robust.degenerate", "robust.extreme",
-    "lod.select", "bump.map",
+    "lod.select", "bump.map", "envmap.sphere", "envmap.cube", "envmap.bump",
 })
 
 # moderngl's comparison strings (ctx.depth_func)
@@ -408,7 +408,8 @@ class ModernglBackend:
                               depth_mode=target.depth_mode,
                               remap_z=not self.clip_control,
                               flip_y=self.y_flip == "shader",
-                              planted=self.PLANTED, bump=draw.bump is not None)
+                              planted=self.PLANTED, bump=draw.bump is not None,
+                              envmap=_envmap_kind(draw.envmap))
         prog = self._program(key)
 
         # World matrix W = model . N_leaf ... N_root, then W . view, in float64 on the CPU.
@@ -428,6 +429,8 @@ class ModernglBackend:
             if lights:
                 _set(prog, "u_light_color", np.array([l[1] for l in lights]))
                 _set(prog, "u_light_vec", np.array([l[2] for l in lights]))
+        if draw.envmap is not None:
+            self._bind_envmap(scene, draw.envmap, prog)
         if draw.bump is not None:
             _set_int(prog, "u_height_kind", HEIGHTS.index(draw.bump.height))
             _set_int(prog, "u_surface_kind", SURFACES.index(draw.bump.surface))
@@ -446,8 +449,9 @@ class ModernglBackend:
         normals = mesh.normals if mesh.normals is not None else np.zeros((n, 3))
         colors = mesh.colors if mesh.colors is not None else np.ones((n, 4))
         columns, layout, names = [pos, normals, colors], "4f 3f 4f", glsl.ATTRIBUTES
-        if draw.bump is not None:
-            columns, layout, names = columns + [mesh.uvs], layout + " 2f", glsl.BUMP_ATTRIBUTES
+        if draw.bump is not None or draw.envmap is not None:
+            uvs = mesh.uvs if mesh.uvs is not None else np.zeros((n, 2))
+            columns, layout, names = columns + [uvs], layout + " 2f", glsl.BUMP_ATTRIBUTES
         data = np.hstack(columns).astype(np.float32)
         vbo = self._keep(ctx.buffer(data.tobytes()))
         ibo = None
@@ -473,6 +477,28 @@ class ModernglBackend:
             rawgl.glDepthMask(0)
         mode = {"triangles": mgl.TRIANGLES, "strip": mgl.TRIANGLE_STRIP, "fan": mgl.TRIANGLE_FAN}[mesh.topology]
         vao.render(mode=mode, vertices=count)
+
+    def _bind_envmap(self, scene, env, prog) -> None:
+        """Upload the environment map (and its bump texture) as GL textures: level 0, bilinear,
+        clamped to the edge; texels row 0 is t = 0, as glTexImage2D takes them."""
+        units = [("u_env", env.texture)] + ([("u_env_bump", env.bump_texture)] if env.bump_texture else [])
+        for unit, (uniform, name) in enumerate(units):
+            tex = scene.texture(name)
+            texels = np.ascontiguousarray(tex.texels)
+            dtype = "f1" if tex.format == "rgba8" else "f4"
+            data = texels.astype(np.uint8 if dtype == "f1" else np.float32).tobytes()
+            make = self.ctx.texture_cube if tex.kind == "cube" else self.ctx.texture
+            gl_tex = self._keep(make(tuple(tex.size), 4, data, dtype=dtype))
+            gl_tex.filter = (self._mgl.LINEAR, self._mgl.LINEAR)
+            if tex.kind == "cube":
+                rawgl_clamp_cube(gl_tex)
+            else:
+                gl_tex.repeat_x = gl_tex.repeat_y = False
+            gl_tex.use(location=unit)
+            _set_int(prog, uniform, unit)
+        m = np.asarray(env.bump_matrix, dtype=np.float64)
+        _set(prog, "u_bump_row0", m[0])
+        _set(prog, "u_bump_row1", m[1])
 
     def _read(self, fbo, target, width, height, has_depth, has_stencil):
         rows = slice(None, None, -1) if self.y_flip == "readback" else slice(None)
@@ -528,6 +554,20 @@ class ModernglBackend:
         if stencil is not None:
             stencil = np.ascontiguousarray(stencil.reshape(h, k, w, k)[:, c, :, c])
         return resolved, depth, stencil
+
+
+def _envmap_kind(env) -> str:
+    if env is None:
+        return ""
+    return "cube" if env.mapping == "cube" else ("sphere-bump" if env.bump_texture else "sphere")
+
+
+def rawgl_clamp_cube(tex) -> None:
+    """Clamp a cube texture to its edges on every axis (moderngl's cube textures have no
+    repeat flags; the wrap of a cube lookup is its face's edge clamp)."""
+    for attr in ("repeat_x", "repeat_y", "repeat_z"):
+        if hasattr(tex, attr):
+            setattr(tex, attr, False)
 
 
 def _set_int(prog, name, value: int) -> None:

@@ -55,6 +55,7 @@ class ProgramKey:
     flip_y: bool = True     # negate clip y: window y then points down, like the spec's
     planted: tuple = ()     # names from PLANTED; empty for the real backend
     bump: bool = False      # phong with a bump-mapped normal (docs/spec.md, Bump mapping)
+    envmap: str = ""        # '' | 'sphere' | 'cube' | 'sphere-bump' (docs/spec.md, Environment mapping)
 
     @property
     def lit(self) -> bool:
@@ -143,6 +144,35 @@ vec3 bumped_normal(vec2 q) {{
 """
 
 
+_ENVMAP = """
+uniform {sampler} u_env;
+{bump_uniforms}
+// C * env(R): R = E - 2 (N.E) N in view space, z flipped into GL's eye space (which looks along -z).
+vec4 env_colour(vec3 P, vec3 N) {{
+    vec3 e = normalize(P);
+    vec3 r = e - 2.0 * dot(N, e) * N;
+    r.z = -r.z;
+{lookup}
+}}
+"""
+_SPHERE_LOOKUP = """    float m = 2.0 * sqrt(r.x * r.x + r.y * r.y + (r.z + 1.0) * (r.z + 1.0));
+    vec2 st = r.xy / m + 0.5;   // OpenGL's sphere map
+{bump}    return texture(u_env, st);"""
+_EMBM = """    vec2 d = 2.0 * texture(u_env_bump, v_uv).rg - 1.0;   // (du, dv)
+    st += vec2(dot(u_bump_row0, d), dot(u_bump_row1, d));
+"""
+
+
+def _envmap(key: ProgramKey) -> str:
+    if key.envmap == "cube":
+        # the driver selects the face and (s, t) by the GL table (section 8.13)
+        return _ENVMAP.format(sampler="samplerCube", bump_uniforms="", lookup="    return texture(u_env, r);")
+    bump = key.envmap == "sphere-bump"
+    uniforms = "uniform sampler2D u_env_bump;\nuniform vec2 u_bump_row0;\nuniform vec2 u_bump_row1;\n" if bump else ""
+    return _ENVMAP.format(sampler="sampler2D", bump_uniforms=uniforms,
+                          lookup=_SPHERE_LOOKUP.format(bump=_EMBM if bump else ""))
+
+
 def _lighting(key: ProgramKey) -> str:
     n = len(key.lights)
     if n:
@@ -176,7 +206,7 @@ in vec4 in_color;
         src.append(f"{qual}out vec4 v_rgba;\n")
     elif key.shading == "phong":
         src.append("out vec3 v_position_view;\nout vec3 v_normal_view;\nout vec4 v_color;\n")
-        if key.bump:
+        if key.bump or key.envmap:
             src.append("in vec2 in_uv;\nout vec2 v_uv;\n")
     else:
         src.append("out vec4 v_color;\n")
@@ -199,7 +229,7 @@ in vec4 in_color;
         body.append("    v_rgba = vec4(shade(P, normalize(n_view), C.rgb), C.a);\n")
     elif key.shading == "phong":
         body.append("    v_position_view = P;\n    v_normal_view = normalize(n_view);\n    v_color = C;\n")
-        if key.bump:
+        if key.bump or key.envmap:
             body.append("    v_uv = in_uv;\n")
     else:
         body.append("    v_color = C;\n")
@@ -224,6 +254,9 @@ def fragment_shader(key: ProgramKey) -> str:
             src.append(_BUMP.format(bv_sign="-" if "bump-dv-sign" in key.planted else ""))
             normal = "bumped_normal(v_uv)"
         colour = f"vec4(shade(v_position_view, normalize({normal}), v_color.rgb), v_color.a)"
+        if key.envmap:
+            src.append("in vec2 v_uv;\n" + _envmap(key))
+            colour = "v_color * env_colour(v_position_view, normalize(v_normal_view))"
     else:
         src.append("in vec4 v_color;\n")
         colour = "v_color"
@@ -250,8 +283,10 @@ def sources(key: ProgramKey) -> tuple:
     """(vertex shader, fragment shader) for one fixed-function state."""
     if key.shading not in ("unlit", "flat", "gouraud", "phong"):
         raise ValueError(f"unknown shading {key.shading!r}")
-    if key.bump and key.shading != "phong":
-        raise ValueError("a bump map needs phong shading")
+    if (key.bump or key.envmap) and key.shading != "phong":
+        raise ValueError("a bump or environment map needs phong shading")
+    if key.envmap not in ("", "sphere", "cube", "sphere-bump"):
+        raise ValueError(f"unknown environment mapping {key.envmap!r}")
     unknown = set(key.planted) - set(PLANTED)
     if unknown:
         raise ValueError(f"unknown planted bug(s) {sorted(unknown)}")
