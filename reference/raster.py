@@ -108,6 +108,18 @@ def _shade_env(env, att, t):
     return jnp.broadcast_to(col[None], (3,) + col.shape)
 
 
+def _shade_seed(env, att, t):
+    """The lecture's pixel shader: texture(uv) · Diff + Spec (Diff in att[0:4], Spec in
+    att[10:13], interpolated); the texture magnified, so its trilinear lookup is the bilinear
+    lookup of level 0 (docs/spec.md, "The lecture's program")."""
+    p = t["env"]
+    zero = jnp.zeros(att.shape[1:], dtype=jnp.int32)
+    tex = envmap.bilinear(env["envtex"], p[1].astype(jnp.int32), zero, p[2], p[3], att[18], att[19])
+    rgb = jnp.clip(tex[:3] * att[:3] + att[10:13], 0.0, 1.0)
+    col = jnp.concatenate([rgb, tex[3:4]], axis=0)
+    return jnp.broadcast_to(col[None], (3,) + col.shape)
+
+
 def _edge_setup(t):
     """Per-triangle scalars: signed edge coefficients (a, b, c) per edge, |det|, and the
     window-space planes of z_ndc (lz) and 1/w (lw)."""
@@ -154,7 +166,7 @@ def _window_shading(env, t, X, Y, ox, oy, V, attrs, z, with_bump=False, with_env
         lambda: jnp.broadcast_to(variants(attrs[2])[:, :, None, None], (3, 4) + att.shape[1:]),
         lambda: _shade_phong(att, t),
     ] + ([lambda: _shade_bump(att, t)] if with_bump else [lambda: _shade_phong(att, t)] if with_env else [])
-      + ([lambda: _shade_env(env, att, t)] if with_env else []))
+      + ([lambda: _shade_env(env, att, t), lambda: _shade_seed(env, att, t)] if with_env else []))
     return col, _window_depth(env, lz, lw, X, Y, ox, oy)[1]
 
 

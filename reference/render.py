@@ -16,7 +16,7 @@ from conformance.contract.scene import Scene
 
 from . import ambiguity, envmap, lod, quantize, raster
 from conformance.contract.expectation import Expectation
-from .triangle_setup import SHADE_BUMP, SHADE_ENV, SnapModel, bucket, build_table, pad_rows
+from .triangle_setup import SHADE_BUMP, SHADE_ENV, SHADE_SEED, SnapModel, bucket, build_table, pad_rows
 
 TILE = 128
 
@@ -87,7 +87,7 @@ def render(scene: Scene, precision: Precision | None = None) -> Expectation:
         keep.append(np.flatnonzero(hit | table["clear_c"] | table["clear_d"]))
     size = bucket(max(len(i) for i in keep))
     with_bump = bool(np.any(table["valid"] & (table["shade"] == SHADE_BUMP)))   # its own programs
-    with_env = bool(np.any(table["valid"] & (table["shade"] == SHADE_ENV)))
+    with_env = bool(np.any(table["valid"] & np.isin(table["shade"], (SHADE_ENV, SHADE_SEED))))
     if with_env:
         env["envtex"] = envmap.stack_textures(envmap.textures_used(scene))
 

@@ -32,7 +32,7 @@ from conformance.contract.scene import CULL_MODES, DEPTH_FUNCS, Scene
 from . import bump, envmap, lighting, transform
 from .assembly import triangle_indices
 
-SHADE_INTERP, SHADE_FLAT, SHADE_PHONG, SHADE_BUMP, SHADE_ENV = 0, 1, 2, 3, 4
+SHADE_INTERP, SHADE_FLAT, SHADE_PHONG, SHADE_BUMP, SHADE_ENV, SHADE_SEED = 0, 1, 2, 3, 4, 5
 N_ATTR = 22                     # RGBA, normal (3), position (3), RGBA more / less highlight,
                                 # bump (u, v), bump derivative offsets (2, zero: tangent inputs)
 MAX_2D_COORD = 2.0 ** 40        # beyond this many pixels the 2DH form is better conditioned
@@ -167,7 +167,10 @@ def _draw_rows(scene: Scene, pas, draw, lights, snap: SnapModel, has_depth: bool
     kinds, vecs, cols, count = lights
     shade = SHADE_INTERP
     colours = [C, C, C]
-    if draw.shading in ("gouraud", "flat"):
+    if draw.program is not None:
+        shade = SHADE_SEED
+        colours = _seed_vertex(p4, world_view, mesh, draw.material, lights)
+    elif draw.shading in ("gouraud", "flat"):
         colours = lighting.vertex_colours(P, N, C, draw.material, kinds, vecs, cols, count, snap.nl_eps)
         if draw.shading == "flat":
             shade = SHADE_FLAT
@@ -212,6 +215,10 @@ def _draw_rows(scene: Scene, pas, draw, lights, snap: SnapModel, has_depth: bool
         rows["bump"][:] = _bump_params(draw.bump, mesh.uvs, world_view, snap)
     if shade == SHADE_ENV:
         rows["env"][:] = _env_params(scene, draw.envmap)
+    if shade == SHADE_SEED:
+        w, h = scene.texture(draw.program.texture).size
+        names = [t.name for t in envmap.textures_used(scene)]
+        rows["env"][:, :4] = (3.0, names.index(draw.program.texture), w, h)
     if shade in (SHADE_PHONG, SHADE_BUMP, SHADE_ENV):
         # N·L at a sample moves with the snap: bound |∇N| by the normals' spread over the
         # shortest edge (pixels) of the triangle.
@@ -241,6 +248,30 @@ def _bump_params(bp, uvs, world_view, snap: SnapModel) -> np.ndarray:
     return np.array([HEIGHTS.index(bp.height), SURFACES.index(bp.surface), bp.amplitude,
                      *np.asarray(bp.frequency, dtype=np.float64), a, b,
                      *transform.normal_matrix(world_view).reshape(9), error])
+
+
+SEED_EXPONENT = 8.0
+
+
+def _seed_vertex(p4, world_view, mesh, material, lights):
+    """The lecture's vertex shader as written (docs/spec.md, "The lecture's program"): the
+    normal by the model-view 3×3 itself, L = −lightDir of the pass's first light, R normalised,
+    Diff = I·k_a + I·k_d·max(0, N·L), Spec = I·k_s·max(0, R·V)^8, each clamped to [0, 1] as a
+    vertex shader's colour outputs are. Returns the attribute colours: Diff (alpha 1) and Spec
+    (alpha 0) in the two variant slots (the program has no terminator rule)."""
+    with np.errstate(all="ignore"):
+        P = transform.cartesian(p4 @ world_view)
+        N = transform.normalize(np.asarray(mesh.normals, dtype=np.float64) @ world_view[:3, :3])
+        L = np.asarray(lights[1][0], dtype=np.float64)
+        I = np.asarray(lights[2][0], dtype=np.float64)
+        nl = N @ L
+        R = transform.normalize(2.0 * nl[:, None] * N - L[None])
+        V = -transform.normalize(P)
+        rv = np.maximum(np.sum(R * V, axis=1), 0.0)
+        diff = np.clip(I * material.ka + I * material.kd * np.maximum(nl, 0.0)[:, None], 0.0, 1.0)
+        spec = np.clip(I * material.ks * (rv ** SEED_EXPONENT)[:, None], 0.0, 1.0)
+    one, zero = np.ones((P.shape[0], 1)), np.zeros((P.shape[0], 1))
+    return [np.hstack([diff, one]), np.hstack([spec, zero]), np.hstack([spec, zero])]
 
 
 def _env_params(scene, env) -> np.ndarray:

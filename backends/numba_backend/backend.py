@@ -33,7 +33,7 @@ CAPABILITIES = frozenset({
     "scenegraph.hierarchy", "projection.orthographic", "projection.perspective", "clip.frustum",
     "raster.coverage", "raster.interpolation", "depth.test", "depth.precision", "light.phong",
     "shade.flat", "shade.gouraud", "shade.phong", "aa.supersample", "robust.degenerate", "robust.extreme",
-    "lod.select", "bump.map", "envmap.sphere", "envmap.cube", "envmap.bump",
+    "lod.select", "bump.map", "envmap.sphere", "envmap.cube", "envmap.bump", "shader.seed_program",
 })
 
 # The fields of the Scene contract this renderer understands; any other field (a later
@@ -43,7 +43,7 @@ _KNOWN_FIELDS = {
     Target: {"width", "height", "color_format", "depth_format", "depth_mode", "w_range",
              "stencil_bits", "supersample", "clear_color", "clear_depth", "clear_stencil"},
     Pass: {"view", "projection", "lights", "draws", "clear"},
-    Draw: {"mesh", "model", "node", "material", "shading", "state", "bump", "lod", "envmap"},
+    Draw: {"mesh", "model", "node", "material", "shading", "state", "bump", "lod", "envmap", "program"},
     Mesh: {"positions", "normals", "colors", "indices", "topology", "uvs"},
     Material: {"color", "ka", "kd", "ks", "shininess"},
     RenderState: {"depth_test", "depth_func", "depth_write", "cull"},
@@ -104,7 +104,7 @@ class NumbaBackend:
                  normal_matrix: str = "inverse-transpose", depth_interpolation: str = "window",
                  coverage_epsilon: float = 0.0, specular_gate: bool = True,
                  specular_color: str = "light", lod_compare: str = "spec", bump_dv_sign: float = 1.0,
-                 cube_faces: str = "spec", reflection_space: str = "eye",
+                 cube_faces: str = "spec", reflection_space: str = "eye", seed_exponent: float = 8.0,
                  warm_up: bool = True, **options):
         _choose("fill_rule", fill_rule, ("top-left", "bottom-right"))
         _choose("interpolation", interpolation, ("perspective", "affine"))
@@ -119,6 +119,7 @@ class NumbaBackend:
         _choose("reflection_space", reflection_space, ("eye", "world"))
         self._swap_faces = 1 if cube_faces == "swap-x" else 0
         self._world_reflection = reflection_space == "world"
+        self._seed_exponent = F32(seed_exponent)     # the lecture's program: 8 (others are planted)
         self._bump_dv_sign = float(bump_dv_sign)
         if not 0.0 <= coverage_epsilon < 1.0:
             raise ValueError(f"coverage_epsilon {coverage_epsilon!r} is not in [0, 1) pixels")
@@ -219,7 +220,8 @@ class NumbaBackend:
         depth = np.full((hs, ws) if depth_kind else (1, 1), clear_d, np.float64)
 
         env_names = sorted({n for p in scene.passes for d in p.draws if d.envmap is not None
-                            for n in (d.envmap.texture, d.envmap.bump_texture) if n is not None})
+                            for n in (d.envmap.texture, d.envmap.bump_texture) if n is not None}
+                           | {d.program.texture for p in scene.passes for d in p.draws if d.program is not None})
         envtex = envmap.stack([scene.texture(n) for n in env_names])
         ntx = (ws + K.TILE - 1) // K.TILE
         nty = (hs + K.TILE - 1) // K.TILE
@@ -245,12 +247,14 @@ class NumbaBackend:
                 dint[di, 1] = self._func_map[DEPTH_FUNCS.index(st.depth_func)]
                 dint[di, 2] = 1 if st.depth_write else 0
                 dint[di, 3] = (K.SHADE_BUMP if d.bump is not None else K.SHADE_ENV if d.envmap is not None
-                               else SHADINGS.index(d.shading))
+                               else K.SHADE_SEED if d.program is not None else SHADINGS.index(d.shading))
                 m = d.material
                 dmat[di, :4] = np.asarray(m.color, dtype=F32)
                 dmat[di, 4:] = np.array([m.ka, m.kd, m.ks, m.shininess], dtype=F32)
                 if d.envmap is not None:
                     denv[di] = self._env_row(scene, d.envmap, env_names)
+                if d.program is not None:
+                    denv[di, :4] = (3, env_names.index(d.program.texture), *scene.texture(d.program.texture).size)
                 out = self._geometry(scene, d, view, proj, dmat[di], lights, ws, hs, dbump[di])
                 if out is not None and out[0].shape[0]:
                     parts.append((di, out))
@@ -309,6 +313,25 @@ class NumbaBackend:
                 out[i, 4:7] = ph[:3] / w if (w != 0 and w != 1) else ph[:3]
         return out
 
+    def _seed_vertex(self, pos, wv, normals, m, lights) -> np.ndarray:
+        """The lecture's vertex shader in float32 (docs/spec.md, "The lecture's program"):
+        Diff (RGB, alpha 1) and Spec per vertex, each clamped as a vertex shader's colours."""
+        p = (pos @ wv)[:, :3]
+        n = np.asarray(normals, dtype=F32) @ wv[:3, :3]          # (float3x3)WorldView, as written
+        n = n / np.sqrt(np.sum(n * n, axis=1, keepdims=True, dtype=F32))
+        L = lights[0, 4:7]
+        I = lights[0, 1:4]
+        nl = n @ L
+        r = F32(2.0) * nl[:, None] * n - L[None]
+        r = r / np.sqrt(np.sum(r * r, axis=1, keepdims=True, dtype=F32))
+        v = -p / np.sqrt(np.sum(p * p, axis=1, keepdims=True, dtype=F32))
+        rv = np.maximum(np.sum(r * v, axis=1), F32(0.0))
+        out = np.zeros((pos.shape[0], 7), F32)
+        out[:, :3] = np.clip(I * F32(m.ka) + I * F32(m.kd) * np.maximum(nl, F32(0.0))[:, None], 0, 1)
+        out[:, 3] = 1.0
+        out[:, 4:7] = np.clip(I * F32(m.ks) * (rv ** self._seed_exponent)[:, None], 0, 1)
+        return out
+
     @staticmethod
     def _env_row(scene, env, names) -> np.ndarray:
         w, h = scene.texture(env.texture).size
@@ -360,6 +383,9 @@ class NumbaBackend:
         var = np.empty((n, K.NVAR), F32)
         with np.errstate(all="ignore"):
             K.vertex_stage(pos, nrm, col, uv, wv, proj, nmat, mat, lights, shading, clip, var, self._spec_mode)
+            if d.program is not None:
+                var[:, :7] = self._seed_vertex(pos, wv, mesh.normals, d.material, lights)
+                var[:, 10:12] = uv
             if d.envmap is not None and self._world_reflection:
                 # planted: normal and eye vector in world space (the eye at its world position)
                 eye = np.linalg.inv(view.astype(np.float64))[3, :3]

@@ -34,6 +34,7 @@ TILE = 8                               # tile side in samples
 NVAR = 12                              # varyings: rgba, normal xyz, view position xyz, bump (u, v)
 SHADE_BUMP = 4                         # dint's shading code of a bump-mapped Phong draw
 SHADE_ENV = 5                          # … and of an environment-mapped one
+SHADE_SEED = 6                         # … and of the lecture's program (diffuse 0:4, specular 4:7, uv)
 MAX_POLY = 16                          # polygon buffer: 3 vertices + one per clip plane = 9
 MAX_FAN = 7                            # triangles a clipped 9-gon fans into
 SPEC_UNGATED = 1
@@ -613,6 +614,15 @@ def rasterize(ws, hs, ea, eb, ec, eth, area, bbox, tz, tiw, tvar, tflat, tdraw,
                                 rs = one / (q0 + q1 + q2)
                                 for c in range(4):
                                     cval[c] = (q0 * tvar[t, 0, c] + q1 * tvar[t, 1, c] + q2 * tvar[t, 2, c]) * rs
+                                if shading == SHADE_SEED:
+                                    su = (q0 * tvar[t, 0, 10] + q1 * tvar[t, 1, 10] + q2 * tvar[t, 2, 10]) * rs
+                                    sv = (q0 * tvar[t, 0, 11] + q1 * tvar[t, 1, 11] + q2 * tvar[t, 2, 11]) * rs
+                                    p = denv[d]
+                                    envmap.bilinear(envtex, int(p[1]), 0, int(p[2]), int(p[3]), su, sv, eval_)
+                                    for c in range(3):
+                                        sp = (q0 * tvar[t, 0, 4 + c] + q1 * tvar[t, 1, 4 + c] + q2 * tvar[t, 2, 4 + c]) * rs
+                                        cval[c] = clamp01(eval_[c] * cval[c] + sp)
+                                    cval[3] = eval_[3]
                                 if shading == 3 or shading == SHADE_BUMP or shading == SHADE_ENV:
                                     nx = (q0 * tvar[t, 0, 4] + q1 * tvar[t, 1, 4] + q2 * tvar[t, 2, 4]) * rs
                                     ny = (q0 * tvar[t, 0, 5] + q1 * tvar[t, 1, 5] + q2 * tvar[t, 2, 5]) * rs

@@ -127,9 +127,17 @@ class WorldSpaceReflection(NumbaBackend):
         super().__init__(reflection_space="world", **options)
 
 
+class SeedExponent16(NumbaBackend):
+    """The lecture's program with specular exponent 16 instead of 8."""
+    name = "planted-seed-exponent-16"
+
+    def __init__(self, **options):
+        super().__init__(seed_exponent=16.0, **options)
+
+
 PLANTED = (BottomRightFill, AffineInterpolation, TransposedMatrices, DepthFuncOffByOne,
            NoPhongRenormalize, TruncatedColor, ModelViewNormals, PerspectiveDepth, CoverageEpsilon,
            UngatedSpecular, SpecularTimesMaterial, BumpDvSignFlipped, LodThresholdReversed,
-           CubeFacesSwapped, WorldSpaceReflection)
+           CubeFacesSwapped, WorldSpaceReflection, SeedExponent16)
 
 __all__ = [cls.__name__ for cls in PLANTED] + ["PLANTED"]

@@ -27,7 +27,8 @@ MAX_LOD_BUDGET = 1 << 24
 MAX_ENV_SIDE = 256           # environment maps are looked up at level 0; keeps the kernels' inputs small
 # Fields left out of a scene's JSON while they hold their default (None), so that every
 # scene written before them keeps its text and its content hash (scene._OPTIONAL).
-OPTIONAL = {"bump": None, "lod": None, "lod_budget": None, "envmap": None}
+OPTIONAL = {"bump": None, "lod": None, "lod_budget": None, "envmap": None, "program": None}
+PROGRAMS = ("seed",)
 
 
 def _errors():
@@ -129,6 +130,37 @@ class Envmap:
                                                          shape=(2, 2), limit=16.0))
 
 
+@dataclass(frozen=True, eq=False)
+class Program:
+    """A shader program in place of the fixed-function shading (docs/spec.md, "The lecture's
+    program"): `seed` is the lecture's example — per-vertex view-space Phong with exponent 8,
+    then texture(uv) · diffuse + specular per pixel, `texture` sampled trilinearly."""
+    name: str = "seed"
+    texture: str = ""
+
+    def _validate(self, path):
+        s = _errors()
+        s._choice(f"{path}.name", self.name, PROGRAMS)
+        if not isinstance(self.texture, str) or not self.texture:
+            raise s.SceneError(f"{path}.texture", "the program samples a texture: name one")
+
+
+def validate_program(draw, pas, path: str, textures: dict) -> None:
+    """A draw's program against the scene's textures and its pass's lights."""
+    if draw.program is None:
+        return
+    s = _errors()
+    tex = textures.get(draw.program.texture)
+    if tex is None or tex.kind != "2d" or tex.procedural:
+        raise s.SceneError(f"{path}.program.texture", f"{draw.program.texture!r} is not a 2d texture with texels "
+                           f"(textures: {', '.join(sorted(textures)) or 'none defined'})")
+    if max(tex.size) > MAX_ENV_SIDE:
+        raise s.SceneError(f"{path}.program.texture", f"texture larger than {MAX_ENV_SIDE} texels")
+    if not pas.lights or pas.lights[0].type != "directional":
+        raise s.SceneError(f"{path}.program", "the lecture's program lights by the pass's first light, "
+                           "which must be directional")
+
+
 def validate_envmap(draw, path: str, textures: dict) -> None:
     """A draw's envmap against the scene's textures (called once those are known)."""
     if draw.envmap is None:
@@ -168,6 +200,18 @@ def validate_draw(draw, path: str) -> None:
         if draw.bump is not None:
             raise s.SceneError(f"{path}.lod", "a draw has levels of detail or a bump map, not both")
         draw.lod._validate(f"{path}.lod", draw.shading != "unlit")
+    if draw.program is not None:
+        if not isinstance(draw.program, Program):
+            raise s.SceneError(f"{path}.program", f"expected a program object, got {s._short(draw.program)}")
+        draw.program._validate(f"{path}.program")
+        if draw.shading != "gouraud":
+            raise s.SceneError(f"{path}.program", f"the lecture's program lights vertices: needs 'gouraud' "
+                               f"shading, got {draw.shading!r}")
+        if draw.mesh.uvs is None:
+            raise s.SceneError(f"{path}.mesh.uvs", "required by the program's texture lookup")
+        if draw.bump is not None or draw.lod is not None or draw.envmap is not None or draw.stages:
+            raise s.SceneError(f"{path}.program", "a programmed draw has no bump map, levels, environment map "
+                               "or texture stages")
     if draw.envmap is not None:
         if not isinstance(draw.envmap, Envmap):
             raise s.SceneError(f"{path}.envmap", f"expected an envmap object, got {s._short(draw.envmap)}")

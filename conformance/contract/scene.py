@@ -331,6 +331,7 @@ class Draw:
     bump: Any = None               # advanced.Bump: bump mapping of a parametric surface
     lod: Any = None                # advanced.Lod: prepared levels of detail
     envmap: Any = None             # advanced.Envmap: environment mapping
+    program: Any = None            # advanced.Program: the lecture's shader program
 
     def _validate(self, path):
         if not isinstance(self.mesh, Mesh):
@@ -423,6 +424,7 @@ class Scene:
                 object.__setattr__(d, "stages", _texture.validate_stages(
                     f"passes[{i}].draws[{j}].stages", d.stages, d.mesh, textures))
                 advanced.validate_envmap(d, f"passes[{i}].draws[{j}]", textures)
+                advanced.validate_program(d, p, f"passes[{i}].draws[{j}]", textures)
         if not isinstance(self.meta, dict):
             raise SceneError("meta", "expected an object")
         object.__setattr__(self, "lod_budget", advanced.validate_budget(self.lod_budget))
@@ -534,7 +536,7 @@ _NESTED = {  # field name -> (dataclass, is a list)
     "lights": (Light, True), "draws": (Draw, True), "mesh": (Mesh, False),
     "material": (Material, False), "state": (RenderState, False),
     "bump": (advanced.Bump, False), "lod": (advanced.Lod, False), "levels": (Mesh, True),
-    "envmap": (advanced.Envmap, False),
+    "envmap": (advanced.Envmap, False), "program": (advanced.Program, False),
 }
 
 # Fields added after conformance-scene/1 first shipped: left out of the JSON (and so of the

@@ -6,7 +6,7 @@ primitives (a bump-mapped patch of two triangles, a level of one triangle).
 from __future__ import annotations
 
 from conformance.features import Feature
-from conformance.features.advanced import bump, envmap, lod
+from conformance.features.advanced import bump, envmap, lod, shader
 from conformance.features.policies import GEOMETRY_POLICY, INTERPOLATION_POLICY, LIT_POLICY
 
 FAMILY = "advanced"
@@ -25,6 +25,9 @@ FEATURES = tuple(Feature(id=fid, family=FAMILY, section=section, description=des
     ("envmap.bump", "Environment mapping",
      "environment-map bump mapping: sphere-map coordinates offset by a 2×2 matrix times [du, dv]",
      INTERPOLATION_POLICY, envmap.bump_directed, envmap.bump_strategy),
+    ("shader.seed_program", "Example program",
+     "the lecture's vertex shader (view-space Phong, exponent 8) and pixel shader (texture · diffuse + specular)",
+     LIT_POLICY, shader.directed, shader.strategy),
     ("lod.select", "Level of detail",
      "distance/size-driven choice among prepared levels; a global triangle budget",
      GEOMETRY_POLICY, lod.directed, lod.strategy),
