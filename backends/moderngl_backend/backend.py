@@ -37,7 +37,7 @@ CAPABILITIES = frozenset({
     "depth.test", "depth.precision",
     "light.phong", "shade.flat", "shade.gouraud", "shade.phong",
     "aa.supersample", "robust.degenerate", "robust.extreme",
-    "lod.select", "bump.map", "envmap.sphere", "envmap.cube", "envmap.bump",
+    "lod.select", "bump.map", "envmap.sphere", "envmap.cube", "envmap.bump", "shader.seed_program",
 })
 
 # moderngl's comparison strings (ctx.depth_func)
@@ -409,7 +409,8 @@ class ModernglBackend:
                               remap_z=not self.clip_control,
                               flip_y=self.y_flip == "shader",
                               planted=self.PLANTED, bump=draw.bump is not None,
-                              envmap=_envmap_kind(draw.envmap))
+                              envmap=_envmap_kind(draw.envmap),
+                              program="" if draw.program is None else draw.program.name)
         prog = self._program(key)
 
         # World matrix W = model . N_leaf ... N_root, then W . view, in float64 on the CPU.
@@ -431,6 +432,8 @@ class ModernglBackend:
                 _set(prog, "u_light_vec", np.array([l[2] for l in lights]))
         if draw.envmap is not None:
             self._bind_envmap(scene, draw.envmap, prog)
+        if draw.program is not None:
+            self._bind_program_texture(scene, draw.program.texture, prog)
         if draw.bump is not None:
             _set_int(prog, "u_height_kind", HEIGHTS.index(draw.bump.height))
             _set_int(prog, "u_surface_kind", SURFACES.index(draw.bump.surface))
@@ -449,7 +452,7 @@ class ModernglBackend:
         normals = mesh.normals if mesh.normals is not None else np.zeros((n, 3))
         colors = mesh.colors if mesh.colors is not None else np.ones((n, 4))
         columns, layout, names = [pos, normals, colors], "4f 3f 4f", glsl.ATTRIBUTES
-        if draw.bump is not None or draw.envmap is not None:
+        if draw.bump is not None or draw.envmap is not None or draw.program is not None:
             uvs = mesh.uvs if mesh.uvs is not None else np.zeros((n, 2))
             columns, layout, names = columns + [uvs], layout + " 2f", glsl.BUMP_ATTRIBUTES
         data = np.hstack(columns).astype(np.float32)
@@ -499,6 +502,21 @@ class ModernglBackend:
         m = np.asarray(env.bump_matrix, dtype=np.float64)
         _set(prog, "u_bump_row0", m[0])
         _set(prog, "u_bump_row1", m[1])
+
+    def _bind_program_texture(self, scene, name, prog) -> None:
+        """The program's sampler: trilinear (LINEAR_MIPMAP_LINEAR, LINEAR) over glGenerateMipmap's
+        chain, clamped to the edge (docs/spec.md, "The lecture's program")."""
+        tex = scene.texture(name)
+        if isinstance(tex.mipmaps, tuple):
+            raise Unsupported(f"program texture {name!r}: given mip levels are not uploaded by this backend")
+        dtype = "f1" if tex.format == "rgba8" else "f4"
+        data = np.ascontiguousarray(tex.texels).astype(np.uint8 if dtype == "f1" else np.float32).tobytes()
+        gl_tex = self._keep(self.ctx.texture(tuple(tex.size), 4, data, dtype=dtype))
+        gl_tex.build_mipmaps()
+        gl_tex.filter = (self._mgl.LINEAR_MIPMAP_LINEAR, self._mgl.LINEAR)
+        gl_tex.repeat_x = gl_tex.repeat_y = False
+        gl_tex.use(location=0)
+        _set_int(prog, "u_tex", 0)
 
     def _read(self, fbo, target, width, height, has_depth, has_stencil):
         rows = slice(None, None, -1) if self.y_flip == "readback" else slice(None)

@@ -43,7 +43,7 @@ BUMP_ATTRIBUTES = ATTRIBUTES + ("in_uv",)
 # Planted bugs (backends/moderngl_backend/planted.py), each one change of the generated source;
 # they exist to prove that the suite detects them on a real driver.
 PLANTED = ("truncate-color", "modelview-normals", "perspective-depth", "ungated-specular",
-           "specular-times-material", "bump-dv-sign")
+           "specular-times-material", "bump-dv-sign", "seed-exponent-16")
 
 
 @dataclass(frozen=True)
@@ -56,6 +56,7 @@ class ProgramKey:
     planted: tuple = ()     # names from PLANTED; empty for the real backend
     bump: bool = False      # phong with a bump-mapped normal (docs/spec.md, Bump mapping)
     envmap: str = ""        # '' | 'sphere' | 'cube' | 'sphere-bump' (docs/spec.md, Environment mapping)
+    program: str = ""       # '' | 'seed': the lecture's shader program instead of the fixed function
 
     @property
     def lit(self) -> bool:
@@ -275,6 +276,63 @@ def fragment_shader(key: ProgramKey) -> str:
     return "".join(src)
 
 
+SEED_VERTEX = """
+// The lecture's vertex shader (docs/spec.md, "The lecture's program"), as written.
+uniform mat4 u_modelview;      // WorldView, row vectors
+uniform mat4 u_projection;
+uniform vec3 u_light_vec[1];   // L = -lightDir in view space
+uniform vec3 u_light_color[1]; // I_a = I_d = I_s
+uniform float u_ka;
+uniform float u_kd;
+uniform float u_ks;
+in vec4 in_position;
+in vec3 in_normal;
+in vec4 in_color;
+in vec2 in_uv;
+out vec3 v_diff;
+out vec3 v_spec;
+out vec2 v_tex;
+void main() {{
+    vec4 p_view = in_position * u_modelview;
+    vec3 P = p_view.xyz / p_view.w;
+    vec3 N = normalize(in_normal * mat3(u_modelview));
+    vec3 L = u_light_vec[0];
+    vec3 R = normalize(2.0 * dot(N, L) * N - L);
+    vec3 V = -normalize(P);
+    gl_Position = p_view * u_projection;
+{position_fixups}    vec3 I = u_light_color[0];
+    v_diff = clamp(I * u_ka + I * u_kd * max(0.0, dot(N, L)), 0.0, 1.0);
+    v_spec = clamp(I * u_ks * pow(max(0.0, dot(R, V)), {exponent}), 0.0, 1.0);
+    v_tex = in_uv;
+}}
+"""
+
+SEED_FRAGMENT = """
+// The lecture's pixel shader: tex2D(Sampler, Tex) * Diff + Spec, the sampler trilinear.
+uniform sampler2D u_tex;
+in vec3 v_diff;
+in vec3 v_spec;
+in vec2 v_tex;
+out vec4 f_color;
+void main() {
+    vec4 t = texture(u_tex, v_tex);
+    f_color = vec4(clamp(t.rgb * v_diff + v_spec, 0.0, 1.0), t.a);
+}
+"""
+
+
+def seed_sources(key: ProgramKey) -> tuple:
+    """(vertex, fragment) of the lecture's program; the clip-space fix-ups as for every draw."""
+    fixups = ""
+    if key.flip_y:
+        fixups += "    gl_Position.y = -gl_Position.y;\n"
+    if key.remap_z:
+        fixups += "    gl_Position.z = 2.0 * gl_Position.z - gl_Position.w;\n"
+    exponent = "16.0" if "seed-exponent-16" in key.planted else "8.0"
+    return (_HEADER + SEED_VERTEX.format(position_fixups=fixups, exponent=exponent),
+            _HEADER + SEED_FRAGMENT)
+
+
 def _perspective_depth(key: ProgramKey) -> bool:
     return "perspective-depth" in key.planted and key.depth_mode == "z"
 
@@ -292,4 +350,8 @@ def sources(key: ProgramKey) -> tuple:
         raise ValueError(f"unknown planted bug(s) {sorted(unknown)}")
     if len(key.lights) > MAX_LIGHTS:
         raise ValueError(f"{len(key.lights)} lights exceeds {MAX_LIGHTS}")
+    if key.program == "seed":
+        if key.depth_mode != "z":
+            raise ValueError("the lecture's program writes no w-buffer depth")
+        return seed_sources(key)
     return vertex_shader(key), fragment_shader(key)

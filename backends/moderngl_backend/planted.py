@@ -52,7 +52,13 @@ class LodReversedGL(ModernglBackend):
     LOD_WRONG_WAY = True
 
 
+class SeedExponent16GL(ModernglBackend):
+    """The lecture's vertex shader with pow(…, 16.0) instead of 8."""
+    name = "planted-gl-seed-exponent-16"
+    PLANTED = ("seed-exponent-16",)
+
+
 PLANTED = (TruncatedColorGL, ModelViewNormalsGL, PerspectiveDepthGL, UngatedSpecularGL, SpecularTimesMaterialGL,
-           BumpDvSignGL, LodReversedGL)
+           BumpDvSignGL, LodReversedGL, SeedExponent16GL)
 
 __all__ = [cls.__name__ for cls in PLANTED] + ["PLANTED"]
