@@ -16,7 +16,7 @@ from conformance.features import get, select
 from reference import bump, lod, render
 from tests.conftest import run_cli
 
-ADVANCED_IDS = ["bump.map", "lod.select"]
+ADVANCED_IDS = ["bump.map", "envmap.sphere", "envmap.cube", "envmap.bump", "shader.seed_program", "lod.select"]
 SIZE = 32
 
 
@@ -113,6 +113,39 @@ def _lod_scene(**lod_fields):
     return {"passes": [{"draws": [{"mesh": tri, "lod": {"levels": [tri], "thresholds": [2.0], **lod_fields}}]}]}
 
 
+def _textured(draw, textures):
+    return {"textures": textures, "passes": [{"lights": [{"type": "directional"}], "draws": [draw]}]}
+
+
+_TRI = {"positions": [[0, 0, 0], [1, 0, 0], [0, 1, 0]], "normals": [[0, 0, 1]] * 3, "uvs": [[0, 0], [1, 0], [0, 1]]}
+_TEX = {"name": "t", "size": [1, 1], "texels": [[[255, 255, 255, 255]]]}
+_CUBE = {"name": "c", "kind": "cube", "size": [1, 1], "texels": [[[[255, 255, 255, 255]]]] * 6}
+
+HOSTILE_TEXTURED = {
+    "envmap_unknown_texture": (_textured({"mesh": _TRI, "shading": "phong", "envmap": {"texture": "sky"}}, [_TEX]),
+                               "passes[0].draws[0].envmap.texture: unknown texture 'sky' (textures: t)"),
+    "envmap_cube_needs_cube_texture": (
+        _textured({"mesh": _TRI, "shading": "phong", "envmap": {"texture": "t", "mapping": "cube"}}, [_TEX]),
+        "envmap.texture: texture 't' is not a cube texture"),
+    "envmap_bump_on_a_cube": (
+        _textured({"mesh": _TRI, "shading": "phong",
+                   "envmap": {"texture": "c", "mapping": "cube", "bump_texture": "t"}}, [_TEX, _CUBE]),
+        "envmap.bump_texture: environment-map bump mapping offsets sphere-map coordinates"),
+    "envmap_nan_matrix": (
+        _textured({"mesh": _TRI, "shading": "phong",
+                   "envmap": {"texture": "t", "bump_texture": "t", "bump_matrix": [[float("nan"), 0], [0, 1]]}}, [_TEX]),
+        "envmap.bump_matrix: value nan"),
+    "envmap_unlit": (_textured({"mesh": _TRI, "envmap": {"texture": "t"}}, [_TEX]),
+                     "passes[0].draws[0].envmap: needs 'phong' shading"),
+    "program_unknown": (_textured({"mesh": _TRI, "shading": "gouraud", "program": {"name": "toon", "texture": "t"}},
+                                  [_TEX]), "program.name: 'toon' is not one of seed"),
+    "program_without_texture": (_textured({"mesh": _TRI, "shading": "gouraud", "program": {"texture": "x"}}, [_TEX]),
+                                "program.texture: 'x' is not a 2d texture"),
+    "program_point_light": ({"textures": [_TEX], "passes": [{"lights": [{"type": "point"}], "draws": [
+        {"mesh": _TRI, "shading": "gouraud", "program": {"texture": "t"}}]}]},
+        "program: the lecture's program lights by the pass's first light"),
+}
+
 HOSTILE = {
     "bump_unknown_height": (_bump_scene(height="noise"), "passes[0].draws[0].bump.height: 'noise' is not one of"),
     "bump_nan_amplitude": (_bump_scene(amplitude=float("nan")), "passes[0].draws[0].bump.amplitude: value nan"),
@@ -133,9 +166,9 @@ HOSTILE = {
 }
 
 
-@pytest.mark.parametrize("name", sorted(HOSTILE))
+@pytest.mark.parametrize("name", sorted(HOSTILE) + sorted(HOSTILE_TEXTURED))
 def test_hostile_advanced_fields_are_one_line_exit_2(name, capsys, tmp_path):
-    data, message = HOSTILE[name]
+    data, message = {**HOSTILE, **HOSTILE_TEXTURED}[name]
     path = tmp_path / f"{name}.json"
     path.write_text(json.dumps(data))   # json writes nan as NaN, which the loader reads
     out = tmp_path / "replay"
@@ -143,6 +176,29 @@ def test_hostile_advanced_fields_are_one_line_exit_2(name, capsys, tmp_path):
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and message in err, err
     assert not out.exists()
+
+
+# ---------------------------------------------------------------- environment maps
+
+def test_cube_face_selection_follows_the_gl_table():
+    """OpenGL §8.13: the major axis picks the face, sc/tc as the table gives."""
+    import jax.numpy as jnp
+    from reference import envmap
+    cases = {(1, 0.2, -0.4): (0, 0.5 * (0.4 + 1), 0.5 * (-0.2 + 1)), (-1, 0.2, -0.4): (1, 0.5 * (-0.4 + 1), 0.4),
+             (0.2, 1, 0.4): (2, 0.6, 0.7), (0.2, -1, 0.4): (3, 0.6, 0.3),
+             (0.2, -0.4, 1): (4, 0.6, 0.7), (0.2, -0.4, -1): (5, 0.4, 0.7)}
+    for r, (face, s, t) in cases.items():
+        f, ss, tt = envmap.cube_coords(jnp.asarray(r, dtype=jnp.float64)[:, None])
+        assert int(f[0]) == face and abs(float(ss[0]) - s) < 1e-12 and abs(float(tt[0]) - t) < 1e-12, r
+
+
+def test_sphere_map_centre_is_the_reflection_back_at_the_viewer():
+    import jax.numpy as jnp
+    from reference import envmap
+    # a mirror facing the viewer (who looks along +z in view space) reflects straight back
+    r = envmap.reflect_gl(jnp.asarray([[0.0], [0.0], [-1.0]]), jnp.asarray([[0.0], [0.0], [3.0]]))
+    s, t = envmap.sphere_coords(r)
+    assert np.allclose(np.asarray(r)[:, 0], (0, 0, 1)) and abs(float(s[0]) - 0.5) < 1e-12 and abs(float(t[0]) - 0.5) < 1e-12
 
 
 # ---------------------------------------------------------------- the catalogue

@@ -45,6 +45,10 @@ CASES = {
     NUMBA + "LodThresholdReversed": (("lod.select",), ("bump.map", "mesh.triangles"), True),
     GL + "BumpDvSignGL": (("bump.map",), ("lod.select",), True),
     GL + "LodReversedGL": (("lod.select",), ("bump.map",), True),
+    NUMBA + "CubeFacesSwapped": (("envmap.cube",), ("envmap.sphere", "envmap.bump"), True),
+    NUMBA + "WorldSpaceReflection": (("envmap.sphere", "envmap.cube", "envmap.bump"), ("shade.phong",), True),
+    NUMBA + "SeedExponent16": (("shader.seed_program",), ("light.phong", "envmap.sphere"), True),
+    GL + "SeedExponent16GL": (("shader.seed_program",), ("shade.gouraud",), True),
 }
 
 
