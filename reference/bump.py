@@ -13,24 +13,33 @@ import math
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 from jax import lax
 
+from . import envmap
 from . import jaxconfig  # noqa: F401  (x64 before any tracing)
 
 FD_STEP = 2.0 ** -8          # the spec's largest step of a backend's central difference in u, v
 TWO_PI = 2.0 * math.pi
 
 # row layout of a draw's bump parameters (triangle_setup) — height kind, surface kind,
-# amplitude, fu, fv, size a, size b, the 3x3 normal matrix row-major, the gradient error bound
-N_PARAMS = 17
+# amplitude, fu, fv, size a, size b, the 3x3 normal matrix row-major, the gradient error bound,
+# and for a height texture its index in the stack (envmap.stack_textures), width and height
+N_PARAMS = 20
+ERROR = 16          # where the gradient error bound sits
 
 
-def height(kind, amplitude, fu, fv, u, v):
-    """b(u, v) for the contract's HEIGHTS: 0 sines, 1 ridges."""
-    return lax.switch(kind, [
+def height(kind, amplitude, fu, fv, u, v, texture=None):
+    """b(u, v) for the contract's HEIGHTS: 0 sines, 1 ridges, 2 texture (texture = (stack,
+    index, w, h): A times the red channel of the bilinear interpolant)."""
+    branches = [
         lambda: amplitude * jnp.sin(TWO_PI * fu * u) * jnp.sin(TWO_PI * fv * v),
         lambda: amplitude * jnp.sin(TWO_PI * (fu * u + fv * v)),
-    ])
+    ]
+    if texture is not None:
+        stack, index, w, h = texture
+        branches.append(lambda: amplitude * envmap.bilinear(stack, index, jnp.int32(0), w, h, u, v)[0])
+    return lax.switch(kind, branches)
 
 
 def surface(kind, a, b, uv):
@@ -47,17 +56,18 @@ def surface(kind, a, b, uv):
     ])
 
 
-def gradient(params, u, v):
-    """(∂b/∂u, ∂b/∂v) by jax.grad."""
+def gradient(params, u, v, stack=None):
+    """(∂b/∂u, ∂b/∂v) by jax.grad (of the bilinear interpolant, for a height texture)."""
     kind = params[0].astype(jnp.int32)
-    f = lambda uu, vv: height(kind, params[2], params[3], params[4], uu, vv)
+    tex = None if stack is None else (stack, params[17].astype(jnp.int32), params[18], params[19])
+    f = lambda uu, vv: height(kind, params[2], params[3], params[4], uu, vv, tex)
     return jax.grad(f, argnums=(0, 1))(u, v)
 
 
-def perturbed_normal(params, u, v, du, dv):
+def perturbed_normal(params, u, v, du, dv, stack=None):
     """The bumped normal at one (u, v), in view space (not normalised); du, dv are added to
     the exact derivatives (zero: the sensitivity's tangent directions move them)."""
-    bu, bv = gradient(params, u, v)
+    bu, bv = gradient(params, u, v, stack)
     bu, bv = bu + du, bv + dv
     J = jax.jacfwd(lambda q: surface(params[1].astype(jnp.int32), params[5], params[6], q))(jnp.stack([u, v]))
     su, sv = J[:, 0], J[:, 1]
@@ -68,9 +78,9 @@ def perturbed_normal(params, u, v, du, dv):
     return bumped @ jnp.reshape(params[7:16], (3, 3))
 
 
-def normals(params, uv, offsets):
+def normals(params, uv, offsets, stack=None):
     """perturbed_normal at every sample: uv and offsets (2, wh, ww) → (3, wh, ww)."""
-    f = jax.vmap(jax.vmap(lambda u, v, du, dv: perturbed_normal(params, u, v, du, dv)))
+    f = jax.vmap(jax.vmap(lambda u, v, du, dv: perturbed_normal(params, u, v, du, dv, stack)))
     return jnp.moveaxis(f(uv[0], uv[1], offsets[0], offsets[1]), -1, 0)
 
 
@@ -83,3 +93,24 @@ def gradient_error(amplitude, frequency, uv_max, eps) -> float:
     truncation = h * h / 6.0 * amplitude * (TWO_PI * f) ** 3
     rounding = 16.0 * eps * amplitude * (1.0 + TWO_PI * f * (uv_max + h)) / (2.0 * h)
     return truncation + rounding
+
+
+def texture_gradient_error(red, amplitude) -> float:
+    """A bound on |central difference one texel apart − exact derivative| of a height texture's
+    bilinear interpolant: within a cell the interpolant's slope along u is one cell's
+    difference of neighbouring texels (per texel width); a difference over ±1 texel averages
+    the slopes of at most three cells, so it is off by at most the largest change of slope
+    between neighbouring cells, in either direction and along either axis; plus rounding."""
+    r = np.asarray(red, dtype=np.float64)
+    h, w = r.shape
+    jumps = [0.0]
+    for axis, n in ((1, w), (0, h)):
+        pad = np.concatenate([np.take(r, [0], axis), r, np.take(r, [-1], axis)], axis=axis)  # clamp to edge
+        slope = np.diff(pad, axis=axis) * n
+        if slope.shape[axis] > 1:
+            jumps.append(float(np.abs(np.diff(slope, axis=axis)).max()))
+        # the other axis's weights blend two rows of slopes: their difference counts too
+        other = 1 - axis
+        if slope.shape[other] > 1:
+            jumps.append(float(np.abs(np.diff(slope, axis=other)).max()))
+    return amplitude * (max(jumps) + 2.0 ** -8 * max(w, h))

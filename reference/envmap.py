@@ -16,11 +16,13 @@ N_PARAMS = 11       # mapping (1 sphere, 2 cube), texture, w, h, bump texture (-
 
 
 def textures_used(scene) -> list:
-    """The scene's textures that environment maps and the lecture's program read, by name
-    (their order in the stack)."""
+    """The scene's textures that environment maps, the lecture's program and height-texture bump
+    maps read, by name (their order in the stack)."""
     names = sorted({n for p in scene.passes for d in p.draws if d.envmap is not None
                     for n in (d.envmap.texture, d.envmap.bump_texture) if n is not None}
-                   | {d.program.texture for p in scene.passes for d in p.draws if d.program is not None})
+                   | {d.program.texture for p in scene.passes for d in p.draws if d.program is not None}
+                   | {d.bump.texture for p in scene.passes for d in p.draws
+                      if d.bump is not None and d.bump.texture is not None})
     return [scene.texture(n) for n in names]
 
 

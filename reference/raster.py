@@ -93,10 +93,10 @@ def _shade_phong(att, t):
     return jnp.concatenate([jnp.clip(rgb, 0.0, 1.0), alpha], axis=1)
 
 
-def _shade_bump(att, t):
+def _shade_bump(env, att, t):
     """Per-sample Phong with the bump-mapped normal (reference/bump.py) in place of the
     interpolated one, at the interpolated (u, v); att[20:22] are the derivative offsets."""
-    n = bump.normals(t["bump"], att[18:20], att[20:22])
+    n = bump.normals(t["bump"], att[18:20], att[20:22], env.get("envtex"))
     return _shade_phong(jnp.concatenate([att[:4], n, att[7:]], axis=0), t)
 
 
@@ -165,7 +165,7 @@ def _window_shading(env, t, X, Y, ox, oy, V, attrs, z, with_bump=False, with_env
         lambda: variants(att),
         lambda: jnp.broadcast_to(variants(attrs[2])[:, :, None, None], (3, 4) + att.shape[1:]),
         lambda: _shade_phong(att, t),
-    ] + ([lambda: _shade_bump(att, t)] if with_bump else [lambda: _shade_phong(att, t)] if with_env else [])
+    ] + ([lambda: _shade_bump(env, att, t)] if with_bump else [lambda: _shade_phong(att, t)] if with_env else [])
       + ([lambda: _shade_env(env, att, t), lambda: _shade_seed(env, att, t)] if with_env else []))
     return col, _window_depth(env, lz, lw, X, Y, ox, oy)[1]
 
@@ -243,7 +243,7 @@ def _tangents(env, t, with_bump=False):
     tA = jnp.stack([jnp.zeros_like(attrs), jnp.zeros_like(attrs), eps * attrs * sign_a])
     tZ = jnp.stack([jnp.zeros_like(z), jnp.zeros_like(z), eps * z * sign_z])
     if with_bump:
-        err = t["bump"][bump.N_PARAMS - 1]
+        err = t["bump"][bump.ERROR]
         channel = jnp.arange(attrs.shape[-1])
         tA = jnp.concatenate([tA, jnp.stack([jnp.broadcast_to(jnp.where(channel == c, err, 0.0), attrs.shape)
                                              for c in (20, 21)])])

@@ -88,7 +88,7 @@ def render(scene: Scene, precision: Precision | None = None) -> Expectation:
     size = bucket(max(len(i) for i in keep))
     with_bump = bool(np.any(table["valid"] & (table["shade"] == SHADE_BUMP)))   # its own programs
     with_env = bool(np.any(table["valid"] & np.isin(table["shade"], (SHADE_ENV, SHADE_SEED))))
-    if with_env:
+    if with_env or with_bump:
         env["envtex"] = envmap.stack_textures(envmap.textures_used(scene))
 
     Kc = ambiguity.N_CANDIDATES

@@ -212,7 +212,7 @@ def _draw_rows(scene: Scene, pas, draw, lights, snap: SnapModel, has_depth: bool
     rows["func"][:] = DEPTH_FUNCS.index(draw.state.depth_func)
     rows["delta"][:] = np.where(exact, 0.0, snap.delta)
     if shade == SHADE_BUMP:
-        rows["bump"][:] = _bump_params(draw.bump, mesh.uvs, world_view, snap)
+        rows["bump"][:] = _bump_params(scene, draw.bump, mesh.uvs, world_view, snap)
     if shade == SHADE_ENV:
         rows["env"][:] = _env_params(scene, draw.envmap)
     if shade == SHADE_SEED:
@@ -240,14 +240,21 @@ def _draw_rows(scene: Scene, pas, draw, lights, snap: SnapModel, has_depth: bool
     return rows
 
 
-def _bump_params(bp, uvs, world_view, snap: SnapModel) -> np.ndarray:
-    """One draw's row of bump parameters (bump.N_PARAMS), the exact-derivative error bound last."""
+def _bump_params(scene, bp, uvs, world_view, snap: SnapModel) -> np.ndarray:
+    """One draw's row of bump parameters (bump.N_PARAMS): the error bound of a backend's
+    central difference at bump.ERROR, then the height texture's place in the stack and size."""
     a, b = (float(x) for x in bp.size)
-    error = bump.gradient_error(bp.amplitude, bp.frequency, float(np.abs(uvs).max(initial=0.0)),
-                                snap.roundoff)
+    texture = [-1.0, 1.0, 1.0]
+    if bp.texture is not None:
+        tex = scene.texture(bp.texture)
+        error = bump.texture_gradient_error(tex.base()[..., 0], bp.amplitude)
+        texture = [[t.name for t in envmap.textures_used(scene)].index(bp.texture), *tex.size]
+    else:
+        error = bump.gradient_error(bp.amplitude, bp.frequency, float(np.abs(uvs).max(initial=0.0)),
+                                    snap.roundoff)
     return np.array([HEIGHTS.index(bp.height), SURFACES.index(bp.surface), bp.amplitude,
                      *np.asarray(bp.frequency, dtype=np.float64), a, b,
-                     *transform.normal_matrix(world_view).reshape(9), error])
+                     *transform.normal_matrix(world_view).reshape(9), error, *texture])
 
 
 SEED_EXPONENT = 8.0

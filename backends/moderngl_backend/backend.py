@@ -440,6 +440,8 @@ class ModernglBackend:
             _set(prog, "u_amplitude", draw.bump.amplitude)
             _set(prog, "u_frequency", draw.bump.frequency)
             _set(prog, "u_size", draw.bump.size)
+            if draw.bump.texture is not None:
+                self._bind_2d(scene.texture(draw.bump.texture), prog, "u_height", 0)
         if target.depth_mode == "w":
             _set(prog, "u_w_near", target.w_range[0])
             _set(prog, "u_w_far", target.w_range[1])
@@ -502,6 +504,16 @@ class ModernglBackend:
         m = np.asarray(env.bump_matrix, dtype=np.float64)
         _set(prog, "u_bump_row0", m[0])
         _set(prog, "u_bump_row1", m[1])
+
+    def _bind_2d(self, tex, prog, uniform, unit) -> None:
+        """A 2d texture at level 0, bilinear, clamped to the edge, on texture unit `unit`."""
+        dtype = "f1" if tex.format == "rgba8" else "f4"
+        data = np.ascontiguousarray(tex.texels).astype(np.uint8 if dtype == "f1" else np.float32).tobytes()
+        gl_tex = self._keep(self.ctx.texture(tuple(tex.size), 4, data, dtype=dtype))
+        gl_tex.filter = (self._mgl.LINEAR, self._mgl.LINEAR)
+        gl_tex.repeat_x = gl_tex.repeat_y = False
+        gl_tex.use(location=unit)
+        _set_int(prog, uniform, unit)
 
     def _bind_program_texture(self, scene, name, prog) -> None:
         """The program's sampler: trilinear (LINEAR_MIPMAP_LINEAR, LINEAR) over glGenerateMipmap's

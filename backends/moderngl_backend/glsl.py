@@ -105,10 +105,14 @@ const float TWO_PI = 6.283185307179586;
 const float PI = 3.141592653589793;
 const float FD_STEP = 1.0 / 256.0;   // central differences, as hardware differences texels
 
+uniform sampler2D u_height;      // kind 2: a height texture, bilinear, clamped to the edge
+
 float height(vec2 q) {{
     if (u_height_kind == 0)
         return u_amplitude * sin(TWO_PI * u_frequency.x * q.x) * sin(TWO_PI * u_frequency.y * q.y);
-    return u_amplitude * sin(TWO_PI * dot(u_frequency, q));
+    if (u_height_kind == 1)
+        return u_amplitude * sin(TWO_PI * dot(u_frequency, q));
+    return u_amplitude * texture(u_height, q).r;
 }}
 
 // The surface tangents S_u, S_v in closed form.
@@ -133,9 +137,11 @@ void tangents(vec2 q, out vec3 su, out vec3 sv) {{
 
 // Blinn's perturbed normal N + (b_u (N x S_v) - b_v (N x S_u)) / |N|, N = S_u x S_v, to view space.
 vec3 bumped_normal(vec2 q) {{
-    vec2 du = vec2(FD_STEP, 0.0), dv = vec2(0.0, FD_STEP);
-    float bu = (height(q + du) - height(q - du)) / (2.0 * FD_STEP);
-    float bv = {bv_sign}(height(q + dv) - height(q - dv)) / (2.0 * FD_STEP);
+    // a height texture is differenced one texel apart
+    vec2 h = u_height_kind == 2 ? 1.0 / vec2(textureSize(u_height, 0)) : vec2(FD_STEP);
+    vec2 du = vec2(h.x, 0.0), dv = vec2(0.0, h.y);
+    float bu = (height(q + du) - height(q - du)) / (2.0 * h.x);
+    float bv = {bv_sign}(height(q + dv) - height(q - dv)) / (2.0 * h.y);
     vec3 su, sv;
     tangents(q, su, sv);
     vec3 n = cross(su, sv);

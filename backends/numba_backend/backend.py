@@ -49,7 +49,7 @@ _KNOWN_FIELDS = {
     RenderState: {"depth_test", "depth_func", "depth_write", "cull"},
     Light: {"type", "color", "direction", "position"},
     Node: {"name", "matrix", "children"},
-    Bump: {"height", "amplitude", "frequency", "surface", "size"},
+    Bump: {"height", "amplitude", "frequency", "surface", "size", "texture"},
     Lod: {"levels", "rule", "thresholds", "center", "radius"},
     Envmap: {"texture", "mapping", "bump_texture", "bump_matrix"},
 }
@@ -221,7 +221,9 @@ class NumbaBackend:
 
         env_names = sorted({n for p in scene.passes for d in p.draws if d.envmap is not None
                             for n in (d.envmap.texture, d.envmap.bump_texture) if n is not None}
-                           | {d.program.texture for p in scene.passes for d in p.draws if d.program is not None})
+                           | {d.program.texture for p in scene.passes for d in p.draws if d.program is not None}
+                           | {d.bump.texture for p in scene.passes for d in p.draws
+                              if d.bump is not None and d.bump.texture is not None})
         envtex = envmap.stack([scene.texture(n) for n in env_names])
         ntx = (ws + K.TILE - 1) // K.TILE
         nty = (hs + K.TILE - 1) // K.TILE
@@ -256,6 +258,8 @@ class NumbaBackend:
                 if d.program is not None:
                     denv[di, :4] = (3, env_names.index(d.program.texture), *scene.texture(d.program.texture).size)
                 out = self._geometry(scene, d, view, proj, dmat[di], lights, ws, hs, dbump[di])
+                if d.bump is not None and d.bump.texture is not None:
+                    dbump[di, 16:19] = (env_names.index(d.bump.texture), *scene.texture(d.bump.texture).size)
                 if out is not None and out[0].shape[0]:
                     parts.append((di, out))
             t1 = time.perf_counter()
@@ -378,7 +382,7 @@ class NumbaBackend:
             shading = K.SHADE_BUMP
             bump_row[:] = np.concatenate([
                 [HEIGHTS.index(d.bump.height), SURFACES.index(d.bump.surface), d.bump.amplitude],
-                np.asarray(d.bump.frequency), np.asarray(d.bump.size), nmat.reshape(9)]).astype(F32)
+                np.asarray(d.bump.frequency), np.asarray(d.bump.size), nmat.reshape(9), [-1, 1, 1]]).astype(F32)
         clip = np.empty((n, 4), F32)
         var = np.empty((n, K.NVAR), F32)
         with np.errstate(all="ignore"):

@@ -4,7 +4,9 @@ tangents S_u, S_v from their closed forms, and Blinn's perturbed normal taken to
 the normal matrix. Written from the spec, not shared with any other renderer.
 
 A draw's parameter row (`params`, float32): height kind, surface kind, amplitude, fu, fv,
-size a, size b, the 3×3 normal matrix row-major.
+size a, size b, the 3×3 normal matrix row-major, and for a height texture its index in the
+stacked textures (envmap.stack), width and height: its differences are one texel apart, as a
+GPU's are.
 """
 from __future__ import annotations
 
@@ -13,17 +15,22 @@ import math
 import numpy as np
 from numba import njit
 
-N_PARAMS = 16
+from . import envmap
+
+N_PARAMS = 19
 FD_STEP = np.float32(2.0 ** -8)
 TWO_PI = np.float32(2.0 * math.pi)
 PI = np.float32(math.pi)
 
 
-@njit(cache=True, inline="always")
-def height(kind, amp, fu, fv, u, v):
+@njit(cache=True)
+def height(kind, amp, fu, fv, u, v, params, tex, texel):
     if kind == 0:
         return amp * math.sin(TWO_PI * fu * u) * math.sin(TWO_PI * fv * v)
-    return amp * math.sin(TWO_PI * (fu * u + fv * v))
+    if kind == 1:
+        return amp * math.sin(TWO_PI * (fu * u + fv * v))
+    envmap.bilinear(tex, int(params[16]), 0, int(params[17]), int(params[18]), u, v, texel)
+    return amp * texel[0]
 
 
 @njit(cache=True, inline="always")
@@ -50,17 +57,22 @@ def tangents(kind, a, b, u, v):
 
 
 @njit(cache=True)
-def perturbed_normal(params, u, v, dv_sign):
+def perturbed_normal(params, u, v, dv_sign, tex, texel):
     """The bumped view-space normal (unnormalised) at (u, v). dv_sign = 1 when correct; the
-    planted variant flips the sign of ∂b/∂v."""
+    planted variant flips the sign of ∂b/∂v. texel: scratch for texture heights."""
     kind = int(params[0])
     amp = params[2]
     fu = params[3]
     fv = params[4]
-    h = FD_STEP
-    two_h = np.float32(2.0) * h
-    bu = np.float32(height(kind, amp, fu, fv, u + h, v) - height(kind, amp, fu, fv, u - h, v)) / two_h
-    bv = np.float32(height(kind, amp, fu, fv, u, v + h) - height(kind, amp, fu, fv, u, v - h)) / two_h
+    hu = FD_STEP
+    hv = FD_STEP
+    if kind == 2:
+        hu = np.float32(1.0) / params[17]
+        hv = np.float32(1.0) / params[18]
+    bu = np.float32(height(kind, amp, fu, fv, u + hu, v, params, tex, texel)
+                    - height(kind, amp, fu, fv, u - hu, v, params, tex, texel)) / (np.float32(2.0) * hu)
+    bv = np.float32(height(kind, amp, fu, fv, u, v + hv, params, tex, texel)
+                    - height(kind, amp, fu, fv, u, v - hv, params, tex, texel)) / (np.float32(2.0) * hv)
     bv = bv * np.float32(dv_sign)
     ux, uy, uz, vx, vy, vz = tangents(int(params[1]), params[5], params[6], u, v)
     nx = uy * vz - uz * vy

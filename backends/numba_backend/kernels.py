@@ -630,7 +630,7 @@ def rasterize(ws, hs, ea, eb, ec, eth, area, bbox, tz, tiw, tvar, tflat, tdraw,
                                     if shading == SHADE_BUMP:
                                         bu = (q0 * tvar[t, 0, 10] + q1 * tvar[t, 1, 10] + q2 * tvar[t, 2, 10]) * rs
                                         bv = (q0 * tvar[t, 0, 11] + q1 * tvar[t, 1, 11] + q2 * tvar[t, 2, 11]) * rs
-                                        nx, ny, nz = bump.perturbed_normal(dbump[d], bu, bv, dv_sign)
+                                        nx, ny, nz = bump.perturbed_normal(dbump[d], bu, bv, dv_sign, envtex, eval_)
                                     ppx = (q0 * tvar[t, 0, 7] + q1 * tvar[t, 1, 7] + q2 * tvar[t, 2, 7]) * rs
                                     ppy = (q0 * tvar[t, 0, 8] + q1 * tvar[t, 1, 8] + q2 * tvar[t, 2, 8]) * rs
                                     ppz = (q0 * tvar[t, 0, 9] + q1 * tvar[t, 1, 9] + q2 * tvar[t, 2, 9]) * rs

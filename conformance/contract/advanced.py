@@ -17,7 +17,8 @@ from typing import Any
 import numpy as np
 
 ENV_MAPPINGS = ("sphere", "cube")
-HEIGHTS = ("sines", "ridges")            # A·sin(2π fu u)·sin(2π fv v),  A·sin(2π (fu u + fv v))
+HEIGHTS = ("sines", "ridges", "texture")  # A·sin(2π fu u)·sin(2π fv v),  A·sin(2π (fu u + fv v)),
+                                          # A·(red of the bilinear interpolant of `texture`)
 SURFACES = ("plane", "sphere", "torus")
 LOD_RULES = ("distance", "size")
 MAX_LOD_LEVELS = 8
@@ -49,10 +50,13 @@ class Bump:
     frequency: Any = (2.0, 2.0)
     surface: str = "plane"
     size: Any = (1.0, 1.0)
+    texture: Any = None
 
     def _validate(self, path):
         s = _errors()
         s._choice(f"{path}.height", self.height, HEIGHTS)
+        if (self.height == "texture") != (self.texture is not None):
+            raise s.SceneError(f"{path}.texture", "a height texture is named exactly when height is 'texture'")
         s._choice(f"{path}.surface", self.surface, SURFACES)
         object.__setattr__(self, "amplitude", s._float(f"{path}.amplitude", self.amplitude, 0.0, 1.0))
         freq = s._array(f"{path}.frequency", self.frequency, shape=(2,), limit=MAX_FREQUENCY)
@@ -159,6 +163,17 @@ def validate_program(draw, pas, path: str, textures: dict) -> None:
     if not pas.lights or pas.lights[0].type != "directional":
         raise s.SceneError(f"{path}.program", "the lecture's program lights by the pass's first light, "
                            "which must be directional")
+
+
+def validate_bump_texture(draw, path: str, textures: dict) -> None:
+    """A bump map's height texture against the scene's textures."""
+    if draw.bump is None or draw.bump.texture is None:
+        return
+    s = _errors()
+    tex = textures.get(draw.bump.texture)
+    if tex is None or tex.kind != "2d" or tex.procedural or max(tex.size) > MAX_ENV_SIDE:
+        raise s.SceneError(f"{path}.bump.texture", f"{draw.bump.texture!r} is not a 2d texture with texels of at "
+                           f"most {MAX_ENV_SIDE} per side (textures: {', '.join(sorted(textures)) or 'none defined'})")
 
 
 def validate_envmap(draw, path: str, textures: dict) -> None:

@@ -425,6 +425,7 @@ class Scene:
                     f"passes[{i}].draws[{j}].stages", d.stages, d.mesh, textures))
                 advanced.validate_envmap(d, f"passes[{i}].draws[{j}]", textures)
                 advanced.validate_program(d, p, f"passes[{i}].draws[{j}]", textures)
+                advanced.validate_bump_texture(d, f"passes[{i}].draws[{j}]", textures)
         if not isinstance(self.meta, dict):
             raise SceneError("meta", "expected an object")
         object.__setattr__(self, "lod_budget", advanced.validate_budget(self.lod_budget))

@@ -11,11 +11,13 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 
+import numpy as np
 from hypothesis import strategies as st
 
 from conformance.contract import geometry as g
 from conformance.contract.advanced import Bump
-from conformance.contract.scene import Material
+from conformance.contract.scene import Material, Scene
+from conformance.contract.texture import Texture
 from conformance.features import build as b
 from conformance.features.strategies import floats
 
@@ -63,6 +65,17 @@ def surface_patch(surface, cells, window=None, size=None, color=(1.0, 0.9, 0.75,
     return replace(b.mesh(pos, [color] * len(pos), indices=idx, normals=nor), uvs=uv)
 
 
+def height_texture(side=8, frequency=(1.0, 1.0), name="height") -> Texture:
+    """A smooth side×side height texture (red = 0.5 + 0.4·sin·cos), rgba8: bilinear
+    interpolation of it has small slope changes from cell to cell, so a backend's difference
+    one texel apart stays near the exact derivative."""
+    s = (np.arange(side) + 0.5) / side
+    S, T = np.meshgrid(s, s)
+    red = 0.5 + 0.4 * np.sin(2 * math.pi * frequency[0] * S) * np.cos(2 * math.pi * frequency[1] * T)
+    rgba = np.stack([red, red, red, np.ones_like(red)], axis=-1)
+    return Texture(name=name, kind="2d", size=(side, side), texels=np.rint(rgba * 255).astype(int).tolist())
+
+
 def bump_draw(surface, height, amplitude, frequency, cells=6, material=None, model=None, window=None):
     m = surface_patch(surface, cells, window)
     mat = material or Material(color=(1.0, 1.0, 1.0, 1.0), ka=0.15, kd=0.7, ks=0.4, shininess=16.0)
@@ -71,15 +84,24 @@ def bump_draw(surface, height, amplitude, frequency, cells=6, material=None, mod
     d = b.make_draw(m, model=model, material=mat, shading="phong")
     return replace(d, bump=Bump(height=height, amplitude=float(amplitude),
                                 frequency=tuple(map(float, frequency)), surface=surface,
-                                size=SIZES[surface]))
+                                size=SIZES[surface], texture="height" if height == "texture" else None))
 
 
 KEY = b.directional((0.45, -0.4, -1.0))
+# Height textures light without a highlight: their exact normal jumps where the bilinear
+# interpolant's slope does, and a sharp highlight would turn the bounded derivative error into
+# more than its first-order colour change (the tolerance is first-order).
+MATTE = Material(color=(1.0, 1.0, 1.0, 1.0), ka=0.1, kd=0.9, ks=0.0)
 
 
-def _scene(size, name, draws, lights=(KEY,)):
-    return name, b.make_scene(size, draws, view=VIEW, projection=PROJECTION, lights=lights,
-                              meta=b.meta(FID, name))
+def _scene(size, name, draws, lights=(KEY,), textures=()):
+    """(name, scene); the scene is built empty first when a height texture must exist for its draws."""
+    s = b.make_scene(size, [] if textures else draws, view=VIEW, projection=PROJECTION, lights=lights,
+                     meta=b.meta(FID, name))
+    if textures:
+        s = Scene(target=s.target, passes=(replace(s.passes[0], draws=tuple(draws)),),
+                  textures=tuple(textures), meta=s.meta)
+    return name, s
 
 
 def directed(size):
@@ -91,6 +113,10 @@ def directed(size):
         _scene(size, "torus_ridges", [bump_draw("torus", "ridges", 0.02, (3, 2))]),
         _scene(size, "flat_height_is_phong", [bump_draw("plane", "sines", 0.0, (3, 3))]),
         _scene(size, "two_triangles_coarse_mesh", [bump_draw("plane", "sines", 0.05, (2, 2), cells=1)]),
+        _scene(size, "plane_height_texture", [bump_draw("plane", "texture", 0.06, (0, 0), material=MATTE)],
+               textures=[height_texture(64, (1.0, 1.0))]),
+        _scene(size, "torus_height_texture", [bump_draw("torus", "texture", 0.04, (0, 0), material=MATTE)],
+               textures=[height_texture(64, (2.0, 1.0))]),
     ]
 
 
@@ -98,7 +124,7 @@ def strategy(size):
     @st.composite
     def scenes(draw):
         surface = draw(st.sampled_from(("plane", "sphere", "torus")))
-        height = draw(st.sampled_from(("sines", "ridges")))
+        height = draw(st.sampled_from(("sines", "ridges", "texture")))
         amplitude = draw(floats(0.0, 0.05))
         freq = (draw(floats(0.0, 4.0)), draw(floats(0.0, 4.0)))
         cells = draw(st.integers(1, 6))
@@ -109,5 +135,9 @@ def strategy(size):
         base = g.identity() if surface == "plane" else UPRIGHT
         d = bump_draw(surface, height, amplitude, freq, cells, mat, model=base @ g.rotate_y(angle))
         light = b.directional((draw(floats(-0.6, 0.6)), draw(floats(-0.6, 0.6)), -1.0))
-        return b.make_scene(size, [d], view=VIEW, projection=PROJECTION, lights=(light,), meta=b.meta(FID))
+        textures = ()
+        if height == "texture":
+            textures = (height_texture(draw(st.sampled_from((32, 64))), (draw(floats(0.5, 2.0)), draw(floats(0.5, 2.0)))),)
+            d = replace(d, material=MATTE)
+        return _scene(size, None, [d], (light,), textures)[1].replace(meta=b.meta(FID))
     return scenes()

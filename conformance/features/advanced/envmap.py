@@ -151,15 +151,18 @@ def cube_directed(size):
 
 
 def cube_strategy(size):
+    """Mirror patches turned away from the viewer by up to ~50° (so their reflections reach the
+    side faces; a patch shrinks to two triangles) or mirror balls (every face at once)."""
     @st.composite
     def scenes(draw):
         yaw, pitch = draw(floats(-math.pi, math.pi)), draw(floats(-1.2, 1.2))
-        shape = draw(st.sampled_from(("ball", "patch")))
+        shape = draw(st.sampled_from(("patch", "ball")))
         if shape == "ball":
             m, model = b.sphere_mesh(draw(st.integers(2, 8)), draw(st.integers(3, 12))), None
         else:
+            tilt = g.rotate_y(draw(floats(-0.9, 0.9))) @ g.rotate_x(draw(floats(-0.9, 0.9)))
             m, model = mirror_patch(draw(st.integers(1, 4)), draw(floats(0.0, 1.5))), \
-                g.rotate_x(-pitch) @ g.rotate_y(yaw)
+                tilt @ g.rotate_x(-pitch) @ g.rotate_y(yaw)
         side = draw(st.sampled_from((4, 8, 16)))
         return _scene(size, "envmap.cube", None, [env_draw(m, Envmap(texture="room", mapping="cube"), model)],
                       [cube_map(side)], eye=_orbit(yaw, pitch))[1]
