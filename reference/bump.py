@@ -3,9 +3,11 @@ b(u, v) by `jax.grad`, the tangent frame S_u, S_v of the parametric surface by `
 and Blinn's perturbed normal N' = N + (b_u·(N × S_v) − b_v·(N × S_u)) / |N|, N = S_u × S_v
 (the lecture's N − (b_u·U + b_v·V)/|N| with U = S_v × N, V = N × S_u).
 
-Backends take the derivatives by central differences (FD_STEP apart, as hardware differences
-neighbouring texels); `gradient_error` bounds how far that may be from the exact value, and
-the reference's sensitivity carries it into the colour tolerance.
+Backends take the derivatives by central differences (FD_STEP apart, or one texel apart for a
+height texture, as hardware differences neighbouring texels); the reference evaluates that
+difference exactly at each sample too, and its sensitivity moves the exact derivatives by how
+far the difference lies from them (plus a bound on its float rounding), so the colour tolerance
+holds exactly the gap between the exact and the hardware derivative.
 """
 from __future__ import annotations
 
@@ -65,10 +67,15 @@ def gradient(params, u, v, stack=None):
 
 
 def perturbed_normal(params, u, v, du, dv, stack=None):
-    """The bumped normal at one (u, v), in view space (not normalised); du, dv are added to
-    the exact derivatives (zero: the sensitivity's tangent directions move them)."""
+    """The bumped normal at one (u, v), in view space (not normalised). du, dv (zero; the
+    sensitivity's tangent directions move them) move the exact derivatives by how far a
+    backend's central difference may lie from them here: the difference itself, evaluated
+    exactly at this (u, v) with the spec's step, plus the bound on its float rounding."""
     bu, bv = gradient(params, u, v, stack)
-    bu, bv = bu + du, bv + dv
+    fu, fv = central_difference(params, u, v, stack)
+    rounding = params[ERROR]
+    bu = bu + du * (jnp.abs(fu - bu) + rounding)
+    bv = bv + dv * (jnp.abs(fv - bv) + rounding)
     J = jax.jacfwd(lambda q: surface(params[1].astype(jnp.int32), params[5], params[6], q))(jnp.stack([u, v]))
     su, sv = J[:, 0], J[:, 1]
     n = jnp.cross(su, sv)
@@ -78,39 +85,45 @@ def perturbed_normal(params, u, v, du, dv, stack=None):
     return bumped @ jnp.reshape(params[7:16], (3, 3))
 
 
+def central_difference(params, u, v, stack=None):
+    """The backends' derivative, exactly: (b(u + h) - b(u - h)) / 2h with h = FD_STEP, or one
+    texel for a height texture."""
+    kind = params[0].astype(jnp.int32)
+    tex = None if stack is None else (stack, params[17].astype(jnp.int32), params[18], params[19])
+    b = lambda uu, vv: height(kind, params[2], params[3], params[4], uu, vv, tex)
+    hu = jnp.where(kind == 2, 1.0 / params[18], FD_STEP)
+    hv = jnp.where(kind == 2, 1.0 / params[19], FD_STEP)
+    return (b(u + hu, v) - b(u - hu, v)) / (2.0 * hu), (b(u, v + hv) - b(u, v - hv)) / (2.0 * hv)
+
+
 def normals(params, uv, offsets, stack=None):
     """perturbed_normal at every sample: uv and offsets (2, wh, ww) → (3, wh, ww)."""
     f = jax.vmap(jax.vmap(lambda u, v, du, dv: perturbed_normal(params, u, v, du, dv, stack)))
     return jnp.moveaxis(f(uv[0], uv[1], offsets[0], offsets[1]), -1, 0)
 
 
-def gradient_error(amplitude, frequency, uv_max, eps) -> float:
-    """A bound on |central difference − derivative| of either height: the truncation error
-    h²/6·max|b'''| (≤ A·(2πf)³ for both heights) plus float rounding of the two evaluations
-    (arguments up to 2πf·|uv| rounded by eps, values by eps) divided by 2h."""
+def rounding_error(amplitude, frequency, uv_max, eps) -> float:
+    """A bound on the float rounding of a backend's central difference of a closed-form
+    height: arguments up to 2πf·|uv| and values rounded by eps, divided by 2h."""
     f = max(float(frequency[0]), float(frequency[1]))
     h = FD_STEP
-    truncation = h * h / 6.0 * amplitude * (TWO_PI * f) ** 3
-    rounding = 16.0 * eps * amplitude * (1.0 + TWO_PI * f * (uv_max + h)) / (2.0 * h)
-    return truncation + rounding
+    return 16.0 * eps * amplitude * (1.0 + TWO_PI * f * (uv_max + h)) / (2.0 * h)
 
 
-def texture_gradient_error(red, amplitude) -> float:
-    """A bound on |central difference one texel apart − exact derivative| of a height texture's
-    bilinear interpolant: within a cell the interpolant's slope along u is one cell's
-    difference of neighbouring texels (per texel width); a difference over ±1 texel averages
-    the slopes of at most three cells, so it is off by at most the largest change of slope
-    between neighbouring cells, in either direction and along either axis; plus rounding."""
+def truncation_error(amplitude, frequency) -> float:
+    """h²/6 times the largest third derivative, at most h²/6·A·(2πf)³ for both closed-form
+    heights: how far the central difference may lie from the derivative anywhere (the
+    reference uses the exact difference at each sample; this bound is for the tests)."""
+    f = max(float(frequency[0]), float(frequency[1]))
+    return FD_STEP * FD_STEP / 6.0 * amplitude * (TWO_PI * f) ** 3
+
+
+def texture_rounding_error(red, amplitude, weight_bits=8) -> float:
+    """A bound on the rounding of a backend's central difference one texel apart of a height
+    texture: each bilinear value off by the largest neighbouring-texel difference times the
+    filter weights' resolution, and a coordinate off by as much of a texel, both divided by
+    the two texels of the step."""
     r = np.asarray(red, dtype=np.float64)
     h, w = r.shape
-    jumps = [0.0]
-    for axis, n in ((1, w), (0, h)):
-        pad = np.concatenate([np.take(r, [0], axis), r, np.take(r, [-1], axis)], axis=axis)  # clamp to edge
-        slope = np.diff(pad, axis=axis) * n
-        if slope.shape[axis] > 1:
-            jumps.append(float(np.abs(np.diff(slope, axis=axis)).max()))
-        # the other axis's weights blend two rows of slopes: their difference counts too
-        other = 1 - axis
-        if slope.shape[other] > 1:
-            jumps.append(float(np.abs(np.diff(slope, axis=other)).max()))
-    return amplitude * (max(jumps) + 2.0 ** -8 * max(w, h))
+    step = max([float(np.abs(np.diff(r, axis=a)).max()) for a in (0, 1) if r.shape[a] > 1] or [0.0])
+    return amplitude * 2.0 * step * 2.0 ** -weight_bits * max(w, h)

@@ -230,7 +230,7 @@ def _fold_window(env, t, setup, xs, ys, state, with_bump=False, with_env=False):
 def _tangents(env, t, with_bump=False):
     """The sensitivity's tangent directions for one triangle, stacked: every vertex moved δ
     right, δ down (x_h += δ·w, y_h += δ·w), and the attributes and clip z rounded by ε; with
-    bump mapping also ∂b/∂u and ∂b/∂v each moved by the finite-difference error bound."""
+    bump mapping also ∂b/∂u and ∂b/∂v each moved by the finite-difference gap."""
     V, attrs, z = t["V"], t["attrs"], t["z"]
     delta, eps = env["sens_delta"], env["eps"]
     wcol = V[:, 2:3]
@@ -243,9 +243,10 @@ def _tangents(env, t, with_bump=False):
     tA = jnp.stack([jnp.zeros_like(attrs), jnp.zeros_like(attrs), eps * attrs * sign_a])
     tZ = jnp.stack([jnp.zeros_like(z), jnp.zeros_like(z), eps * z * sign_z])
     if with_bump:
-        err = t["bump"][bump.ERROR]
+        # unit moves of the derivative offsets: bump.perturbed_normal scales them per sample by
+        # the gap between the exact derivative and the backends' central difference
         channel = jnp.arange(attrs.shape[-1])
-        tA = jnp.concatenate([tA, jnp.stack([jnp.broadcast_to(jnp.where(channel == c, err, 0.0), attrs.shape)
+        tA = jnp.concatenate([tA, jnp.stack([jnp.broadcast_to(jnp.where(channel == c, 1.0, 0.0), attrs.shape)
                                              for c in (20, 21)])])
         tV = jnp.concatenate([tV, jnp.zeros((2,) + V.shape)])
         tZ = jnp.concatenate([tZ, jnp.zeros((2,) + z.shape)])

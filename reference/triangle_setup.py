@@ -241,16 +241,16 @@ def _draw_rows(scene: Scene, pas, draw, lights, snap: SnapModel, has_depth: bool
 
 
 def _bump_params(scene, bp, uvs, world_view, snap: SnapModel) -> np.ndarray:
-    """One draw's row of bump parameters (bump.N_PARAMS): the error bound of a backend's
-    central difference at bump.ERROR, then the height texture's place in the stack and size."""
+    """One draw's row of bump parameters (bump.N_PARAMS): the bound on the rounding of a
+    backend's central difference at bump.ERROR, then the height texture's place and size."""
     a, b = (float(x) for x in bp.size)
     texture = [-1.0, 1.0, 1.0]
     if bp.texture is not None:
         tex = scene.texture(bp.texture)
-        error = bump.texture_gradient_error(tex.base()[..., 0], bp.amplitude)
+        error = bump.texture_rounding_error(tex.base()[..., 0], bp.amplitude)
         texture = [[t.name for t in envmap.textures_used(scene)].index(bp.texture), *tex.size]
     else:
-        error = bump.gradient_error(bp.amplitude, bp.frequency, float(np.abs(uvs).max(initial=0.0)),
+        error = bump.rounding_error(bp.amplitude, bp.frequency, float(np.abs(uvs).max(initial=0.0)),
                                     snap.roundoff)
     return np.array([HEIGHTS.index(bp.height), SURFACES.index(bp.surface), bp.amplitude,
                      *np.asarray(bp.frequency, dtype=np.float64), a, b,

@@ -75,7 +75,7 @@ def test_the_central_difference_a_backend_takes_stays_within_the_error_bound(kin
     du = (b(u32 + h, v32) - b(u32 - h, v32)) / (f32(2) * h)
     dv = (b(u32, v32 + h) - b(u32, v32 - h)) / (f32(2) * h)
     au, av = _analytic(kind, a, fu, fv, float(u32), float(v32))
-    bound = bump.gradient_error(a, (fu, fv), 1.0, 2.0 ** -24)
+    bound = bump.truncation_error(a, (fu, fv)) + bump.rounding_error(a, (fu, fv), 1.0, 2.0 ** -24)
     assert abs(du - au) <= bound and abs(dv - av) <= bound
 
 
