@@ -49,6 +49,7 @@ CASES = {
     NUMBA + "WorldSpaceReflection": (("envmap.sphere", "envmap.cube", "envmap.bump"), ("shade.phong",), True),
     NUMBA + "SeedExponent16": (("shader.seed_program",), ("light.phong", "envmap.sphere"), True),
     GL + "SeedExponent16GL": (("shader.seed_program",), ("shade.gouraud",), True),
+    GL + "CubeFacesSwappedGL": (("envmap.cube",), ("envmap.sphere",), True),
 }
 
 

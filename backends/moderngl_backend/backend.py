@@ -91,6 +91,7 @@ class ModernglBackend:
     DRIVERS = ("llvmpipe", "softpipe", "auto")
     PLANTED: tuple = ()                     # planted GLSL bugs (glsl.PLANTED); only planted.py sets them
     LOD_WRONG_WAY = False                   # planted: LoD thresholds compared the wrong way
+    SWAP_CUBE_FACES = False                 # planted: cube faces +x and -x uploaded exchanged
 
     def __init__(self, driver: str = "auto", clip_control: str = "auto", y_flip: str = "shader"):
         """driver: 'auto' or one of Mesa's software drivers in DRIVERS.
@@ -490,6 +491,8 @@ class ModernglBackend:
         for unit, (uniform, name) in enumerate(units):
             tex = scene.texture(name)
             texels = np.ascontiguousarray(tex.texels)
+            if tex.kind == "cube" and self.SWAP_CUBE_FACES:
+                texels = np.ascontiguousarray(texels[[1, 0, 2, 3, 4, 5]])
             dtype = "f1" if tex.format == "rgba8" else "f4"
             data = texels.astype(np.uint8 if dtype == "f1" else np.float32).tobytes()
             make = self.ctx.texture_cube if tex.kind == "cube" else self.ctx.texture

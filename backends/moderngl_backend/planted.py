@@ -58,7 +58,13 @@ class SeedExponent16GL(ModernglBackend):
     PLANTED = ("seed-exponent-16",)
 
 
+class CubeFacesSwappedGL(ModernglBackend):
+    """The cube map's +x and −x faces uploaded exchanged (the application's face table wrong)."""
+    name = "planted-gl-cube-faces-swapped"
+    SWAP_CUBE_FACES = True
+
+
 PLANTED = (TruncatedColorGL, ModelViewNormalsGL, PerspectiveDepthGL, UngatedSpecularGL, SpecularTimesMaterialGL,
-           BumpDvSignGL, LodReversedGL, SeedExponent16GL)
+           BumpDvSignGL, LodReversedGL, SeedExponent16GL, CubeFacesSwappedGL)
 
 __all__ = [cls.__name__ for cls in PLANTED] + ["PLANTED"]
