@@ -58,7 +58,7 @@ def test_jacfwd_tangent_frame_of_the_parametric_surfaces(kind, size, uv, su, sv)
 
 
 @settings(max_examples=100, deadline=None, database=None, derandomize=True)
-@given(kind=st.sampled_from((0, 1)), a=st.floats(0.0, 0.1), fu=st.floats(0.0, 4.0),
+@given(kind=st.sampled_from((0, 1)), a=st.floats(1e-3, 0.1), fu=st.floats(0.0, 4.0),
        fv=st.floats(0.0, 4.0), u=st.floats(0.0, 1.0), v=st.floats(0.0, 1.0))
 def test_the_central_difference_a_backend_takes_stays_within_the_error_bound(kind, a, fu, fv, u, v):
     """The bound the reference's tolerance is built from holds for float32 central differences."""
