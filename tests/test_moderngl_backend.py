@@ -565,13 +565,19 @@ if pytest is not None and __name__ != "__main__":
 
     def test_each_planted_bug_changes_one_place_of_the_generated_glsl():
         from backends.moderngl_backend import glsl
+        # the advanced family's bugs live in the one program that has their code
+        own_program = {"bump-dv-sign": dict(shading="phong", lights=("directional",), bump=True),
+                       "seed-exponent-16": dict(shading="gouraud", lights=("directional",), program="seed")}
         for name in glsl.PLANTED:
             for shading in ("unlit", "gouraud", "phong"):
                 key = glsl.ProgramKey(shading=shading, lights=("point",) if shading != "unlit" else ())
                 base = glsl.sources(key)
                 bug = glsl.sources(glsl.ProgramKey(**{**key.__dict__, "planted": (name,)}))
                 lit_only = name in ("modelview-normals", "ungated-specular", "specular-times-material")
-                assert (bug == base) == (lit_only and shading == "unlit"), (name, shading)
+                assert (bug == base) == (lit_only and shading == "unlit" or name in own_program), (name, shading)
+            if name in own_program:
+                key = glsl.ProgramKey(**own_program[name])
+                assert glsl.sources(key) != glsl.sources(glsl.ProgramKey(**{**key.__dict__, "planted": (name,)})), name
         with pytest.raises(ValueError, match="planted"):
             glsl.sources(glsl.ProgramKey(shading="unlit", planted=("nope",)))
 
