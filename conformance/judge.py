@@ -190,6 +190,12 @@ class Policy:
         pixel beyond the relaxed tier fails. None: it forgives any pixel.
     check_bias: record the per-channel signed-error sums (bias_sums) that the cell's bias
         verdict (bias_verdict) adds up; only where colour is checked.
+    color_extra_steps: colour tolerance added in both tiers, in steps of the target's colour
+        format (Expectation.color_step; nothing for a float format): 0.5 accepts either of the two
+        nearest stored values, as OpenGL's conversion to fixed point does (profile `gl`).
+    flip: also report FLIP (NVIDIA's perceptual difference, the `flip-evaluator` package) as
+        the metric `flip`, for features where a perceptual error map is what a reader of a
+        filtering difference wants; a metric only, never the verdict.
     reasons: why this policy, in a sentence, for docs and reports.
     """
     check_color: bool = True
@@ -204,11 +210,13 @@ class Policy:
     depth_relaxed_bad_fraction: float = RELAXED_BAD_FRACTION
     steep_sensitivity: float | None = None
     check_bias: bool = True
+    color_extra_steps: float = 0.0
+    flip: bool = False
     reasons: str = ""
 
     def __post_init__(self):
         for name in ("color_strict_extra", "color_relaxed_extra", "depth_strict_extra",
-                     "depth_relaxed_extra"):
+                     "depth_relaxed_extra", "color_extra_steps"):
             if not getattr(self, name) >= 0:
                 raise ValueError(f"Policy.{name} must be >= 0")
         if self.color_relaxed_extra < self.color_strict_extra:
@@ -297,6 +305,8 @@ def judge(expectation: Expectation, frame: Frame, policy: Policy | None = None) 
 
     cands = _candidates(expectation.color_candidates, ideal, (h, w, 4), "color_candidates")
     tol = _tolerance(expectation.color_tolerance, (h, w, 4))
+    if policy.color_extra_steps and expectation.color_step is not None:
+        tol = tol + policy.color_extra_steps * expectation.color_step
     ambiguous = (np.zeros((h, w), bool) if expectation.ambiguous is None
                  else np.broadcast_to(np.asarray(expectation.ambiguous, bool), (h, w)))
 
@@ -326,9 +336,16 @@ def judge(expectation: Expectation, frame: Frame, policy: Policy | None = None) 
         "max_abs": float(error_map.max()),
         "mean_abs": float(error_map.mean()),
     }
+    area = (expectation.info or {}).get("area_coverage")
+    if area:       # the reference's k×k sample coverage against the exact area (supersampled scenes)
+        metrics["coverage_grid_error"] = area["mean_abs"]
     clean = np.where(finite, got, 0.0)
     metrics["ssim"] = ssim(ideal[..., :3], clean[..., :3])
     metrics["psnr"] = psnr(ideal[..., :3], clean[..., :3])
+    if policy.flip:
+        value = flip_mean(ideal[..., :3], clean[..., :3])
+        if value is not None:
+            metrics["flip"] = value
 
     statuses, reasons = [], []
     bad_mask = strict_bad.copy()
@@ -572,6 +589,18 @@ def bias_verdict(pixels, sums, range_sq) -> dict:
 
 
 # ---------------------------------------------------------------- image metrics
+
+def flip_mean(reference: np.ndarray, test: np.ndarray) -> float | None:
+    """Mean LDR-FLIP of two (H, W, 3) images in [0, 1] (0 = identical, 1 = maximal), or None
+    when the optional `flip-evaluator` package is not installed."""
+    try:
+        import flip_evaluator
+    except ImportError:
+        return None
+    ref = np.ascontiguousarray(np.clip(reference, 0.0, 1.0), dtype=np.float32)
+    out = np.ascontiguousarray(np.clip(test, 0.0, 1.0), dtype=np.float32)
+    return float(flip_evaluator.evaluate(ref, out, "LDR")[1])
+
 
 def ssim(a: np.ndarray, b: np.ndarray) -> float:
     """Mean SSIM of two (H, W, C) images in [0, 1], Wang et al. settings, channels averaged.

@@ -7,6 +7,7 @@ nothing), then the box resolve, output quantisation, tolerance and ambiguity (`a
 """
 from __future__ import annotations
 
+import functools
 import time
 
 import numpy as np
@@ -14,7 +15,7 @@ import numpy as np
 from conformance.contract.precision import Precision
 from conformance.contract.scene import Scene
 
-from . import ambiguity, envmap, lod, quantize, raster
+from . import ambiguity, area_coverage, envmap, lod, quantize, raster, texture
 from conformance.contract.expectation import Expectation
 from .triangle_setup import SHADE_BUMP, SHADE_ENV, SHADE_SEED, SnapModel, bucket, build_table, pad_rows
 
@@ -39,8 +40,19 @@ def _tiles(total: int, size: int):
     return [(o, size) for o in range(0, total, size)]
 
 
-def render(scene: Scene, precision: Precision | None = None) -> Expectation:
+def render(scene: Scene, precision: Precision | None = None, ties: str = "top-left") -> Expectation:
+    """The reference's answer for `scene` under the declared `precision`. `ties` says how a sample
+    exactly on an edge may be decided (ambiguity.TIE_RULES): by the spec's top-left rule, or
+    ("any") by any consistent convention, as OpenGL allows."""
     precision = precision or Precision()
+    if texture.has_texturing(scene):
+        return texture.render(scene, precision, functools.partial(_render_plain, ties=ties))
+    return _render_plain(scene, precision, ties)
+
+
+def _render_plain(scene: Scene, precision: Precision, ties: str = "top-left") -> Expectation:
+    """The texture-free pipeline (texture.py builds textured scenes on two of these)."""
+    tie_dirs = ambiguity.tie_directions(ties)
     t0 = time.perf_counter()
     scene, lod_levels = lod.resolve(scene)       # the levels of detail this scene draws
     target = scene.target
@@ -59,7 +71,7 @@ def render(scene: Scene, precision: Precision | None = None) -> Expectation:
     env = {
         "k": np.float64(k),
         "offsets": ambiguity.OFFSETS, "beta": ambiguity.BETA, "variant": ambiguity.VARIANT,
-        "union": ambiguity.UNION,
+        "union": ambiguity.UNION, "tie_dirs": tie_dirs,
         "clear_color": np.asarray(target.clear_color, dtype=np.float64),
         "clear_depth": np.float64(target.clear_depth), "clear_dq": np.float64(clear_dq),
         "depth_code": np.int32(code), "depth_mode": np.int32(target.depth_mode == "w"),
@@ -70,6 +82,13 @@ def render(scene: Scene, precision: Precision | None = None) -> Expectation:
                                       8.0 * 2.0 ** -precision.vertex_mantissa_bits)),
         "sens_delta": np.float64(snap.delta),
         "eps": np.float64(2.0 ** -precision.vertex_mantissa_bits),
+        # fragment operations (fragment_ops): what the colour buffer stores, the declared
+        # shading error, the alpha test's rounding margin (one step of the declared colour bits)
+        "rgba8": np.bool_(target.color_format == "rgba8"),
+        "color_step": np.float64(quantize.color_step(target.color_format) or 0.0),
+        "shade_err": np.float64(precision.shading_ulps / 2.0 ** precision.color_bits),
+        "alpha_margin": np.float64(1.0 / 2.0 ** precision.color_bits),
+        "clear_stencil": np.int32(target.clear_stencil),
     }
 
     th, tw = _tile_side(Hs), _tile_side(Ws)
@@ -84,7 +103,8 @@ def render(scene: Scene, precision: Precision | None = None) -> Expectation:
         lo_y, hi_y = (y0 + 0.5) / k, (y0 + th - 0.5) / k
         hit = ((box[:, 0] - pad <= hi_x) & (box[:, 1] + pad >= lo_x)
                & (box[:, 2] - pad <= hi_y) & (box[:, 3] + pad >= lo_y) & table["valid"])
-        keep.append(np.flatnonzero(hit | table["clear_c"] | table["clear_d"]))
+        keep.append(np.flatnonzero(hit | table["clear_c"] | table["clear_d"] | table["clear_s"]
+                                   | np.any(table["acc_op"] > 0, axis=1)))
     size = bucket(max(len(i) for i in keep))
     with_bump = bool(np.any(table["valid"] & (table["shade"] == SHADE_BUMP)))   # its own programs
     with_env = bool(np.any(table["valid"] & np.isin(table["shade"], (SHADE_ENV, SHADE_SEED))))
@@ -96,11 +116,13 @@ def render(scene: Scene, precision: Precision | None = None) -> Expectation:
     depth_s = np.empty((Kc, Hs + th, Ws + tw))
     sens_cs = np.empty((1, Hs + th, Ws + tw, 4))
     sens_ds = np.empty((1, Hs + th, Ws + tw))
+    stencil_s = np.empty((Hs + th, Ws + tw), dtype=np.uint8)
     for (y0, x0), index in zip(tiles, keep):
         rows = pad_rows(table, index, size)
         out = raster.tile_program(rows, dict(env, x0=np.float64(x0), y0=np.float64(y0)), th=th, tw=tw,
                                   with_bump=with_bump, with_env=with_env)
-        c, d, sc, sd = (np.asarray(o) for o in out)
+        c, d, sc, sd, sten = (np.asarray(o) for o in out)
+        stencil_s[y0:y0 + th, x0:x0 + tw] = sten
         color_s[:, y0:y0 + th, x0:x0 + tw] = c.transpose(1, 2, 3, 0)
         depth_s[:, y0:y0 + th, x0:x0 + tw] = d
         sens_cs[0, y0:y0 + th, x0:x0 + tw] = sc.transpose(1, 2, 0)
@@ -123,7 +145,8 @@ def render(scene: Scene, precision: Precision | None = None) -> Expectation:
         depth = depth_c[0]
         tol_d = ambiguity.depth_tolerance(depth, resolve(sens_ds)[0], fmt, precision)
         amb = amb | ambiguity.disagreement(depth_c, tol_d)
-    stencil = (np.full((H, W), target.clear_stencil, dtype=np.uint8) if target.stencil_bits else None)
+    # the stencil of each pixel's centre sample (k odd; supersampled stencil is not judged)
+    stencil = (np.ascontiguousarray(stencil_s[k // 2:Hs:k, k // 2:Ws:k]) if target.stencil_bits else None)
     for a in (colors, exact, tol_c, depth_c, tol_d):
         if a is not None and not np.all(np.isfinite(a)):
             raise FloatingPointError("reference produced a non-finite value")   # a bug, never data
@@ -133,11 +156,13 @@ def render(scene: Scene, precision: Precision | None = None) -> Expectation:
         "triangles": int(np.count_nonzero(table["valid"])),
         "rows": int(table["valid"].shape[0]),
         "bucket": size, "tiles": len(tiles), "tile_shape": [th, tw],
-        "candidates": Kc, "delta_px": snap.delta,
+        "candidates": Kc, "delta_px": snap.delta, "ties": ties,
         "exact_triangles": int(np.count_nonzero(table["valid"] & (table["delta"] == 0))),
         **({"lod_levels": lod_levels} if lod_levels else {}),
         "time_s": t_end - t0, "setup_s": t_setup - t0, "raster_s": t_raster - t_setup,
     }
+    if k > 1:      # how close the k×k grid's coverage gets to the exact area (aa.supersample)
+        info["area_coverage"] = area_coverage.grid_error(scene)
     # A supersampled RGBA8 backend rounds every sample before the resolve (an RGBA8 multisample
     # surface stores its samples), so the rounding of the exact mean decides nothing there: no
     # exact colour, no bias check.

@@ -24,7 +24,9 @@ from conformance.contract.advanced import HEIGHTS, SURFACES
 from conformance.contract.precision import Precision
 from conformance.contract.scene import Scene
 
-from . import gldump, glsl, lod, rawgl
+from . import fragment_state, gldump, glsl, lod, rawgl
+from .accum import NEAREST, Accumulator
+from .textures import StageBinder, stage_key
 
 INSTALL_HINT = "apt-get install libegl1 libgl1-mesa-dri"
 SOFTWARE_DRIVERS = ("llvmpipe", "softpipe", "swrast")
@@ -39,6 +41,10 @@ CAPABILITIES = frozenset({
     "light.phong", "shade.flat", "shade.gouraud", "shade.phong",
     "aa.supersample", "robust.degenerate", "robust.extreme",
     "lod.select", "bump.map", "envmap.sphere", "envmap.cube", "envmap.bump", "shader.seed_program",
+    "texture.nearest", "texture.bilinear", "texture.wrap", "texture.mipmap", "texture.anisotropic",
+    "texture.ripmap", "texture.sat", "texture.volume", "texture.procedural", "texture.combine",
+    "fog.linear", "fog.exp", "alpha.test", "blend.alpha", "blend.premultiplied", "blend.sorted",
+    "stencil.ops", "shadow.planar", "accum.buffer", "accum.motion_blur", "accum.depth_of_field",
 })
 
 # moderngl's comparison strings (ctx.depth_func)
@@ -189,6 +195,11 @@ class ModernglBackend:
             depth_ulps=2.0 if self.clip_control else 3.0,
             derivative="quad",
             depth_formats=tuple(f for f in ("d16", "d24", "d32f") if self.formats.get((f, 0))),
+            # what GL itself promises a texture unit keeps is little (OpenGL 4.5 §8.14 lets LOD
+            # be approximated; GL_SUBPIXEL_BITS has no texture counterpart); Mesa's samplers
+            # (gallivm for llvmpipe, softpipe's sp_tex_sample) carry 8 fractional bits of
+            # texel position and blend weight, and LOD in float: 8 declared for all three
+            lod_bits=8, uv_subtexel_bits=8, filter_weight_bits=8,
         )
 
     def close(self) -> None:
@@ -260,9 +271,13 @@ class ModernglBackend:
         while self._live_rb:
             rawgl.delete_renderbuffer(self._live_rb.pop())
 
-    def _make_framebuffer(self, width, height, color_format, depth_format, stencil_bits):
+    def _make_framebuffer(self, width, height, color_format, depth_format, stencil_bits, color_texture=False):
         dtype = "f1" if color_format == "rgba8" else "f4"
-        color = self._keep(self.ctx.renderbuffer((width, height), 4, dtype=dtype))
+        if color_texture:       # the accumulation ops read the colour buffer (accum.py)
+            color = self._keep(self.ctx.texture((width, height), 4, dtype=dtype))
+            color.filter = (NEAREST, NEAREST)
+        else:
+            color = self._keep(self.ctx.renderbuffer((width, height), 4, dtype=dtype))
         fbo = self._keep(self.ctx.framebuffer(color_attachments=[color]))
         fbo.depth_mask = True       # moderngl thinks it is colour-only and would glDepthMask(False)
         fbo.use()
@@ -364,14 +379,19 @@ class ModernglBackend:
         self._dump = gldump.Dump(self._driver_lines())
         self._gl_errors: list = []     # errors pending when the dump queried state (its own are dropped)
         try:
-            fbo = self._make_framebuffer(width, height, target.color_format, *key)
+            fbo = self._make_framebuffer(width, height, target.color_format, *key,
+                                         color_texture=target.accum_buffer)
+            accumulator = (Accumulator(self.ctx, self._keep, width, height) if target.accum_buffer else None)
             fbo.use()
             self._dump.framebuffer(self._queried(gldump.framebuffer))
+            self._binder = StageBinder(self.ctx, self._keep, self.PLANTED)
             for index, p in enumerate(scene.passes):
                 self._clear(target, p.clear, has_depth, has_stencil)
                 lights = self._lights_view(p)
                 for draw in p.draws:
-                    self._draw(scene, p, draw, target, lights, has_depth, index)
+                    self._draw(scene, p, draw, target, lights, has_depth, has_stencil, index)
+                if p.accum:
+                    accumulator.run(p.accum, fbo, fbo.color_attachments[0])
             color, depth, stencil = self._read(fbo, target, width, height, has_depth, has_stencil)
             errors = self._gl_errors + rawgl.drain_errors()
             if errors:
@@ -424,7 +444,7 @@ class ModernglBackend:
             out.append((light.type, np.asarray(light.color, dtype=np.float64), vec))
         return out
 
-    def _draw(self, scene, p, draw, target, lights, has_depth, pass_index=0) -> None:
+    def _draw(self, scene, p, draw, target, lights, has_depth, has_stencil=False, pass_index=0) -> None:
         mgl, ctx = self._mgl, self.ctx
         mesh = draw.mesh
         count = mesh.vertex_count
@@ -438,10 +458,19 @@ class ModernglBackend:
                               flip_y=self.y_flip == "shader",
                               planted=self.PLANTED, bump=draw.bump is not None,
                               envmap=_envmap_kind(draw.envmap),
-                              program="" if draw.program is None else draw.program.name)
+                              program="" if draw.program is None else draw.program.name,
+                              fog=draw.state.fog.mode,
+                              alpha_func=draw.state.alpha.func,
+                              stages=tuple(stage_key(scene, st) for st in draw.stages))
+        if draw.stages and target.supersample != 1:
+            raise Unsupported("target.supersample: textured scenes are single-sample (docs/spec.md, Texturing)")
+        if draw.program is not None and (draw.state.fog.mode != "none" or draw.state.alpha.func != "always"):
+            raise Unsupported("draw.state: the lecture's program has no fog or alpha test (docs/spec.md)")
         prog = self._program(key)
         uniforms: dict = {}
         _set = functools.partial(_set_uniform, into=uniforms)
+        if draw.stages:
+            self._binder.bind(scene, draw, prog, _set)
 
         # World matrix W = model . N_leaf ... N_root, then W . view, in float64 on the CPU.
         world = np.asarray(draw.model, dtype=np.float64)
@@ -472,6 +501,12 @@ class ModernglBackend:
             _set(prog, "u_size", draw.bump.size)
             if draw.bump.texture is not None:
                 self._bind_2d(scene.texture(draw.bump.texture), prog, "u_height", 0)
+        fog = draw.state.fog
+        if fog.mode != "none":
+            for name, value in (("u_fog_color", fog.color), ("u_fog_start", fog.start),
+                                ("u_fog_end", fog.end), ("u_fog_density", fog.density)):
+                _set(prog, name, value)
+        _set(prog, "u_alpha_ref", draw.state.alpha.ref)
         if target.depth_mode == "w":
             _set(prog, "u_w_near", target.w_range[0])
             _set(prog, "u_w_far", target.w_range[1])
@@ -484,7 +519,11 @@ class ModernglBackend:
         normals = mesh.normals if mesh.normals is not None else np.zeros((n, 3))
         colors = mesh.colors if mesh.colors is not None else np.ones((n, 4))
         columns, layout, names = [pos, normals, colors], "4f 3f 4f", glsl.ATTRIBUTES
-        if draw.bump is not None or draw.envmap is not None or draw.program is not None:
+        if draw.stages:
+            columns += [mesh.uvs if mesh.uvs is not None else np.zeros((n, 2)),
+                        mesh.uvw if mesh.uvw is not None else np.zeros((n, 3))]
+            layout, names = layout + " 2f 3f", names + ("in_uv", "in_uvw")
+        elif draw.bump is not None or draw.envmap is not None or draw.program is not None:
             uvs = mesh.uvs if mesh.uvs is not None else np.zeros((n, 2))
             columns, layout, names = columns + [uvs], layout + " 2f", glsl.BUMP_ATTRIBUTES
         data = np.hstack(columns).astype(np.float32)
@@ -510,6 +549,7 @@ class ModernglBackend:
             rawgl.glDepthMask(1 if state.depth_write else 0)
         else:
             rawgl.glDepthMask(0)
+        fragment_state.apply(state, has_stencil)
         mode = {"triangles": mgl.TRIANGLES, "strip": mgl.TRIANGLE_STRIP, "fan": mgl.TRIANGLE_FAN}[mesh.topology]
         call = (f"{'glDrawElements' if ibo is not None else 'glDrawArrays'}({GL_MODE_NAMES[mesh.topology]}, {count}"
                 f"{', GL_UNSIGNED_INT' if ibo is not None else ''}) with GL program {prog.glo}; {n} vertices "
@@ -575,6 +615,8 @@ class ModernglBackend:
         else:
             raw = np.frombuffer(fbo.read(components=4, dtype="f4"), dtype=np.float32)
             color = raw.reshape(height, width, 4).copy()
+            if target.supersample == 1:        # a float target holds any value; read back clamped
+                color = np.clip(color, 0.0, 1.0)
         color = np.ascontiguousarray(color[rows])
         depth = stencil = None
         if has_depth:
@@ -614,7 +656,7 @@ class ModernglBackend:
         if target.color_format == "rgba8":
             resolved = (np.rint(mean * 255.0) / 255.0).astype(np.float32)
         else:
-            resolved = mean.astype(np.float32)
+            resolved = np.clip(mean, 0.0, 1.0).astype(np.float32)   # the resolve of the stored values
         c = k // 2
         if depth is not None:
             depth = np.ascontiguousarray(depth.reshape(h, k, w, k)[:, c, :, c])

@@ -32,6 +32,7 @@ class Precision:
     lod_bits: int = 8
     uv_subtexel_bits: int = 8
     filter_weight_bits: int = 8
+    texture_latitude: str = "exact"
 
     def to_dict(self) -> dict:
         return asdict(self)

@@ -12,7 +12,8 @@ Plain data, validated on construction like the rest of the scene (docs/spec.md, 
   between ``colors[0]`` and ``colors[1]``).
 - ``Sampler``: which texture, min/mag/mip filters, wrap per axis (s, t, r), the largest
   anisotropy, and the ``footprint`` method: ``mip`` (mipmaps, anisotropic when max_anisotropy > 1),
-  ``ripmap`` (levels reduced separately per axis) or ``sat`` (summed-area table).
+  ``ripmap`` (levels reduced separately per axis from level 0 by every renderer; mip_filter then
+  picks or blends ripmap levels) or ``sat`` (summed-area table of level 0; filters unused).
 - ``TextureStage``: a sampler, the coordinate source (``uv``/``uvw`` from the mesh, ``object``/
   ``eye`` position for solid textures) moved by ``transform`` (row vector, like every matrix
   here), and how the texel combines with the colour so far (``modulate``, ``add``, ``decal``,
@@ -224,16 +225,21 @@ class TextureStage:
             raise SceneError(f"{path}.coords", "'uv' needs mesh.uvs")
         if self.coords == "uvw" and mesh.uvw is None:
             raise SceneError(f"{path}.coords", "'uvw' needs mesh.uvw")
+        if self.coords in ("object", "eye") and mesh.positions.shape[1] != 3:
+            raise SceneError(f"{path}.coords", f"{self.coords!r} positions need (N, 3) mesh positions")
         if self.coords == "uv" and texture.kind != "2d":
             raise SceneError(f"{path}.coords", f"a {texture.kind} texture needs 3 coordinates, not 'uv'")
         needs_mips = self.sampler.mip_filter != "none" or self.sampler.footprint != "mip"
         if needs_mips and texture.procedural:
             raise SceneError(f"{path}.sampler", "a procedural texture is evaluated, not filtered: "
                              "use mip_filter 'none' and footprint 'mip'")
-        if self.sampler.mip_filter != "none" and texture.mipmaps == "none":
+        if self.sampler.mip_filter != "none" and self.sampler.footprint == "mip" and texture.mipmaps == "none":
             raise SceneError(f"{path}.sampler.mip_filter", f"texture {texture.name!r} has no mipmaps")
         if self.sampler.footprint != "mip" and texture.kind != "2d":
             raise SceneError(f"{path}.sampler.footprint", f"{self.sampler.footprint} needs a 2d texture")
+        wrap = self.sampler.wrap
+        if self.sampler.footprint == "sat" and (wrap[0] == "clamp") != (wrap[1] == "clamp"):
+            raise SceneError(f"{path}.sampler.wrap", "a summed-area table clamps both s and t or neither")
 
     def coord_count(self) -> int:
         """2 for uv, 3 otherwise (before the transform; renderers keep what the texture needs)."""

@@ -94,6 +94,10 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--expectations", default=None, help="TOML baseline of known failures (docs/expectations.md)")
     run.add_argument("--write-expectations", default=None, metavar="FILE",
                      help="write this run's failures as a starting baseline")
+    run.add_argument("--profile", default="exact", metavar="P[,P…]",
+                     help="judging profiles, evaluated on the same renders: exact (the spec's pipeline, "
+                     "default), gl (only what OpenGL mandates); the first is the primary verdict that "
+                     "statuses, exit code and expectations use")
 
     merge = sub.add_parser("merge", help="join shard folders into one results folder and report")
     merge.add_argument("dirs", nargs="+")
@@ -118,6 +122,8 @@ def build_parser() -> argparse.ArgumentParser:
     replay.add_argument("--dump-gl", action="store_true",
                         help="print what the backend gave its driver: generated GLSL, GL state, driver identity "
                         "(the backend's Frame.debug sections; moderngl attaches them)")
+    replay.add_argument("--profile", default="exact", metavar="P[,P…]",
+                        help="judging profiles (exact, gl); the first gives the exit code")
 
     base = sub.add_parser("baseline", help="write a run's unexpected results as an expectations file to review "
                           "and commit (deqp-runner's baseline)")
@@ -205,6 +211,14 @@ def _features(spec: str):
         raise UsageError(str(exc)) from None
 
 
+def _profiles(spec):
+    from conformance import profiles
+    try:
+        return profiles.parse(spec)
+    except profiles.UnknownProfile as exc:
+        raise UsageError(str(exc)) from None
+
+
 def _expectations(path):
     if path is None:
         return None
@@ -232,6 +246,7 @@ def cmd_run(args) -> int:
         if args.examples == 0 and all(names == {SEARCH} for names in chosen.values()):
             raise UsageError(f"--cases {args.cases}: selects only search cases, and --examples 0 generates none")
         feats = [f for f in feats if f.id in chosen]
+    judging = _profiles(args.profile)
     drivers = _drivers(args.driver)
     _columns(classes, drivers)
     out = _fresh_out(Path(args.out), args.overwrite)
@@ -239,8 +254,8 @@ def cmd_run(args) -> int:
                            examples=args.examples, seed=args.seed, size=args.size, timeout_s=args.timeout,
                            memory_limit_mb=args.memory_limit, shrink=not args.no_shrink,
                            progress=not args.quiet, expectations=exp, retries=args.retries,
-                           shard=args.shard, skip_unavailable=args.skip_unavailable, argv=sys.argv[1:],
-                           cases=patterns)
+                           shard=args.shard, skip_unavailable=args.skip_unavailable, profiles=judging,
+                           argv=sys.argv[1:], cases=patterns)
     return _report_run(runner.run(cfg, classes), out, args)
 
 
@@ -280,7 +295,8 @@ def _resume(out: Path, exp, args) -> int:
                            size=config["size"], timeout_s=config["timeout_s"],
                            memory_limit_mb=config["memory_limit_mb"], shrink=config["shrink"],
                            progress=not args.quiet, expectations=exp, retries=config["retries"],
-                           shard=tuple(config["shard"]), skip_unavailable=skip, argv=sys.argv[1:],
+                           shard=tuple(config["shard"]), skip_unavailable=skip,
+                           profiles=_profiles(",".join(config.get("profiles", ["exact"]))), argv=sys.argv[1:],
                            cases=config.get("cases"))
     return _report_run(runner.run(cfg, classes, resume=True), out, args)
 
@@ -378,6 +394,7 @@ def cmd_replay(args) -> int:
         raise UsageError(str(exc)) from None
     if args.feature and recorded_feature and args.feature != recorded_feature:
         note += f"; judged as {feature.id} (recorded: {recorded_feature})"
+    judging = [(p, feature.policy_for(p)) for p in _profiles(args.profile)]
     if args.out:
         _writable_folder(Path(args.out), "--out")
     print(note)
@@ -388,7 +405,7 @@ def cmd_replay(args) -> int:
         print(f"conformance: backend {column.spec} unavailable: {exc}", file=sys.stderr)
         return EXIT_UNEXPECTED
     try:
-        example = Evaluator(worker, feature.policy, ReferenceCache())(scene)
+        example = Evaluator(worker, judging[0][1], ReferenceCache(), judging=judging)(scene)
     finally:
         worker.close()
     recorded = scene.meta.get("status")
@@ -396,6 +413,8 @@ def cmd_replay(args) -> int:
           + (f" (recorded: {recorded})" if recorded else ""))
     if example.reason:
         print(f"  {example.reason}")
+    for name, verdict in list(example.profiles.items())[1:]:
+        print(f"  profile {name}: {verdict['status']}" + (f" ({verdict['reason']})" if verdict["status"] != "pass" else ""))
     if example.traceback:
         print("  " + example.traceback.replace("\n", "\n  "))
     if "bias_pixels" in example.metrics:       # the bias verdict is a cell's; here, this scene's part

@@ -47,6 +47,7 @@ class RunConfig:
     shard: tuple = (1, 1)
     skip_unavailable: bool = False      # a column that cannot start is a skip, not a red run
     cases: list | None = None           # --cases patterns over FEATURE/CASE; None runs every case
+    profiles: tuple = ("exact",)        # judging profiles (conformance.profiles), the primary first
     argv: list = field(default_factory=list)
 
     def to_dict(self) -> dict:
@@ -55,7 +56,8 @@ class RunConfig:
                 "features": [f.id for f in self.features], "examples": self.examples, "seed": self.seed,
                 "size": self.size, "timeout_s": self.timeout_s, "memory_limit_mb": self.memory_limit_mb,
                 "shrink": self.shrink, "retries": self.retries, "shard": list(self.shard),
-                "skip_unavailable": self.skip_unavailable, "cases": self.cases}
+                "skip_unavailable": self.skip_unavailable, "cases": self.cases,
+                "profiles": list(self.profiles)}
 
 
 @dataclass
@@ -198,6 +200,8 @@ class Recorder:
             "triangles": scene.triangle_count(), "metrics": example.metrics,
             "artefacts": paths, "replay": replay, "timings": example.timings, "time": _now(),
             "cell": self.cell,
+            "profiles": example.profiles or {p: {"status": example.status, "reason": example.reason}
+                                             for p in self.cfg.profiles},
         }
         if zoom:
             record["zoom"] = zoom
@@ -274,7 +278,7 @@ def run(cfg: RunConfig, backend_classes: dict, resume: bool = False) -> dict:
         "examples": cfg.examples, "size": cfg.size, "timeout_s": cfg.timeout_s,
         "features": [f.id for f in cfg.features], "host": socket.gethostname(),
         "platform": platform.platform(), "versions": versions(), "config": cfg.to_dict(),
-        "shard": list(cfg.shard),
+        "shard": list(cfg.shard), "profiles": list(cfg.profiles),
     })
     known = {(c["spec"], c["requested_driver"]): c for c in run_info.get("columns", [])}
     run_info["columns"] = [_column_info(c, known.get((c.spec, c.driver))) for c in columns]
@@ -349,7 +353,8 @@ def _run_cell(cfg: RunConfig, feature, column: Column, recorder: Recorder, refer
             record(Example(scene, "unsupported", reason=f"{column.backend} does not declare {feature.id}"),
                    "directed", name)
         return
-    evaluate = Evaluator(column.worker, feature.policy, references, retries=cfg.retries)
+    judging = [(p, feature.policy_for(p)) for p in cfg.profiles]
+    evaluate = Evaluator(column.worker, judging[0][1], references, retries=cfg.retries, judging=judging)
     run_directed(feature, cfg.size, evaluate, record, only)
     if cfg.examples > 0 and (only is None or SEARCH in only):
         database = Path(cfg.out) / "hypothesis" / feature.id / f"{column.backend}-{column.driver_name}"
@@ -366,6 +371,9 @@ def format_table(summary: dict) -> str:
     """What a run prints at the end: the per-feature table, what its columns count, then every
     unexpected row in full (why, its minimal scene, the command that replays it)."""
     header = ("feature", "backend/driver", "status", "examples", "worst ssim", "worst bad px", "ambiguous")
+    several = any(len(r.get("profiles") or {}) > 1 for r in summary["rows"])
+    if several:
+        header += ("per profile",)
     rows = []
     for r in summary["rows"]:
         w = r.get("worst", {})
@@ -374,13 +382,17 @@ def format_table(summary: dict) -> str:
                      f"{w['ssim']:.4f}" if "ssim" in w else "-",
                      str(int(w["bad_pixels"])) if "bad_pixels" in w else "-",
                      (f"{100 * w['ambiguous_fraction']:.0f}%" + (f" ◐{high}" if high else ""))
-                     if "ambiguous_fraction" in w else "-"))
+                     if "ambiguous_fraction" in w else "-")
+                    + ((" · ".join(f"{p} {v['status']}" for p, v in (r.get("profiles") or {}).items()),)
+                       if several else ()))
     widths = [max(len(x[i]) for x in rows + [header]) for i in range(len(header))]
     lines = ["  ".join(h.ljust(wd) for h, wd in zip(header, widths)).rstrip(),
              "  ".join("-" * wd for wd in widths)]
     lines += ["  ".join(c.ljust(wd) for c, wd in zip(row, widths)).rstrip() for row in rows]
     details = _unexpected_details(summary)
     lines.append("examples = the feature's directed cases + generated scenes (+ the shrunk one on a failure)")
+    if several:
+        lines.append("per profile = the verdict under each --profile on the same renders; status is the first one's")
     lines.append("worst ssim, worst bad px = the row's worst example"
                  + ("; below: each unexpected row's minimal scene" if details else ""))
     if any(r.get("high_ambiguity_examples") for r in summary["rows"]):
@@ -388,8 +400,22 @@ def format_table(summary: dict) -> str:
                      f"{100 * summary.get('ambiguous_high', schema.AMBIGUOUS_HIGH):.0f}%, which tested little")
     for col, t in summary["totals"].items():
         pct = f"{100 * t['conformance']:.0f}%" if t["conformance"] is not None else "n/a"
-        lines.append(f"{col}: {t['passed']}/{t['judged']} features conform ({pct})")
+        lines.append(f"{col}: {t['passed']}/{t['judged']} features conform ({pct})"
+                     + (f"; per profile {_profile_totals(summary, col)}" if several else ""))
     return "\n".join(lines + details)
+
+
+def _profile_totals(summary: dict, column: str) -> str:
+    """'exact 15/17, gl 16/17': a column's conforming rows under each profile (raw verdicts)."""
+    counts: dict = {}
+    for r in summary["rows"]:
+        if f"{r['backend']}/{r['driver']}" != column:
+            continue
+        for name, verdict in (r.get("profiles") or {}).items():
+            ok, judged = counts.get(name, (0, 0))
+            judged_now = verdict["status"] not in schema.NEUTRAL
+            counts[name] = (ok + (judged_now and verdict["status"] in schema.CONFORMING), judged + judged_now)
+    return ", ".join(f"{name} {ok}/{judged}" for name, (ok, judged) in counts.items())
 
 
 def _unexpected_details(summary: dict) -> list:

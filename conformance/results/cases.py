@@ -51,7 +51,7 @@ def summarize_case(records: list) -> dict:
     return {"case": case_id(row["feature"], name), "feature": row["feature"], "name": name,
             "backend": row["backend"], "driver": row["driver"], "status": row["status"],
             "examples": row["examples"], "counts": row["counts"], "reason": row["reason"],
-            "minimal_scene": row["minimal_scene"], "replay": row["replay"]}
+            "minimal_scene": row["minimal_scene"], "replay": row["replay"], "profiles": row["profiles"]}
 
 
 def bias_case(records: list) -> dict | None:
