@@ -25,7 +25,7 @@ from jax import lax
 from . import jaxconfig  # noqa: F401  (x64 and the compilation cache, before any tracing)
 from conformance.contract.fragment import MAX_ACCUM_OPS
 
-from . import fragment_ops, lighting, quantize
+from . import bump, envmap, fragment_ops, lighting, quantize
 
 _TRACES = [0]
 CLIP_SLACK = 1e-12     # float64 noise allowed at the near/far planes (the clip is inclusive)
@@ -95,6 +95,33 @@ def _shade_phong(att, t):
     return jnp.concatenate([jnp.clip(rgb, 0.0, 1.0), alpha], axis=1)
 
 
+def _shade_bump(env, att, t):
+    """Per-sample Phong with the bump-mapped normal (reference/bump.py) in place of the
+    interpolated one, at the interpolated (u, v); att[20:22] are the derivative offsets."""
+    n = bump.normals(t["bump"], att[18:20], att[20:22], env.get("envtex"))
+    return _shade_phong(jnp.concatenate([att[:4], n, att[7:]], axis=0), t)
+
+
+def _shade_env(env, att, t):
+    """Environment mapping (reference/envmap.py): C · env(R), the same in every variant (no
+    lighting, so no terminator)."""
+    N = lighting.normalize(jnp, att[4:7])
+    col = att[:4] * envmap.colour(env["envtex"], t["env"], N, att[7:10], att[18:20])
+    return jnp.broadcast_to(col[None], (3,) + col.shape)
+
+
+def _shade_seed(env, att, t):
+    """The lecture's pixel shader: texture(uv) · Diff + Spec (Diff in att[0:4], Spec in
+    att[10:13], interpolated); the texture magnified, so its trilinear lookup is the bilinear
+    lookup of level 0 (docs/spec.md, "The lecture's program")."""
+    p = t["env"]
+    zero = jnp.zeros(att.shape[1:], dtype=jnp.int32)
+    tex = envmap.bilinear(env["envtex"], p[1].astype(jnp.int32), zero, p[2], p[3], att[18], att[19])
+    rgb = jnp.clip(tex[:3] * att[:3] + att[10:13], 0.0, 1.0)
+    col = jnp.concatenate([rgb, tex[3:4]], axis=0)
+    return jnp.broadcast_to(col[None], (3,) + col.shape)
+
+
 def _edge_setup(t):
     """Per-triangle scalars: signed edge coefficients (a, b, c) per edge, |det|, and the
     window-space planes of z_ndc (lz) and 1/w (lw)."""
@@ -121,7 +148,7 @@ def _window_depth(env, lz, lw, X, Y, ox, oy):
     return zn, lax.cond(env["depth_mode"] == 1, w_depth, lambda: zn)
 
 
-def _window_shading(env, t, X, Y, ox, oy, V, attrs, z):
+def _window_shading(env, t, X, Y, ox, oy, V, attrs, z, with_bump=False, with_env=False):
     """The differentiable part of a window: colour variants (3, 4, wh, ww) at the unmoved
     samples and depth (K, wh, ww) at the candidates' samples, as functions of the vertex rows
     V, the attributes and clip z (the inputs of the sensitivity's tangent directions)."""
@@ -140,14 +167,15 @@ def _window_shading(env, t, X, Y, ox, oy, V, attrs, z):
         lambda: variants(att),
         lambda: jnp.broadcast_to(variants(attrs[2])[:, :, None, None], (3, 4) + att.shape[1:]),
         lambda: _shade_phong(att, t),
-    ])
+    ] + ([lambda: _shade_bump(env, att, t)] if with_bump else [lambda: _shade_phong(att, t)] if with_env else [])
+      + ([lambda: _shade_env(env, att, t), lambda: _shade_seed(env, att, t)] if with_env else []))
     # fog by the eye distance |z_view| of the sample (P interpolated perspective-correctly)
     col = lax.cond(t["fogm"] > 0, lambda: fragment_ops.fog(col, jnp.abs(att[9]), t["fogm"], t["fogp"]),
                    lambda: col)
     return col, _window_depth(env, lz, lw, X, Y, ox, oy)[1]
 
 
-def _fold_window(env, t, setup, xs, ys, state):
+def _fold_window(env, t, setup, xs, ys, state, with_bump=False, with_env=False):
     """Fold one triangle into one window of samples (xs (ww,), ys (wh,)) of every candidate.
 
     state = (colour (4,K,wh,ww), depth as stored (K,wh,ww), the geometry id that stored it
@@ -188,11 +216,11 @@ def _fold_window(env, t, setup, xs, ys, state):
     def draw(state):
         color, dq, gid, sens_c, sens_d, sten, acc, sens_a = state
         # values and forward-mode derivatives along the tangent directions at once
-        shading = partial(_window_shading, env, t, X, Y, ox, oy)
+        shading = partial(_window_shading, env, t, X, Y, ox, oy, with_bump=with_bump, with_env=with_env)
         primals = (t["V"], t["attrs"], t["z"])
         (col, depth), (tcol, tdepth) = jax.vmap(
             lambda dV, dA, dZ: jax.jvp(shading, primals, (dV, dA, dZ)), out_axes=(None, 0)
-        )(*_tangents(env, t))
+        )(*_tangents(env, t, with_bump))
         col = jnp.moveaxis(col[env["variant"]], 0, 1)                   # (4, K, wh, ww)
         scol = jnp.moveaxis(jnp.sum(jnp.abs(tcol), axis=0)[env["variant"]], 0, 1)
         sdepth = jnp.sum(jnp.abs(tdepth), axis=0)
@@ -232,9 +260,10 @@ def _fold_window(env, t, setup, xs, ys, state):
     return lax.cond(jnp.any(frag), draw, lambda s: s, state)
 
 
-def _tangents(env, t):
+def _tangents(env, t, with_bump=False):
     """The sensitivity's tangent directions for one triangle, stacked: every vertex moved δ
-    right, δ down (x_h += δ·w, y_h += δ·w), and the attributes and clip z rounded by ε."""
+    right, δ down (x_h += δ·w, y_h += δ·w), and the attributes and clip z rounded by ε; with
+    bump mapping also ∂b/∂u and ∂b/∂v each moved by the finite-difference gap."""
     V, attrs, z = t["V"], t["attrs"], t["z"]
     delta, eps = env["sens_delta"], env["eps"]
     wcol = V[:, 2:3]
@@ -246,10 +275,18 @@ def _tangents(env, t):
     tV = jnp.stack([shift_x, shift_y, jnp.zeros_like(V)])
     tA = jnp.stack([jnp.zeros_like(attrs), jnp.zeros_like(attrs), eps * attrs * sign_a])
     tZ = jnp.stack([jnp.zeros_like(z), jnp.zeros_like(z), eps * z * sign_z])
+    if with_bump:
+        # unit moves of the derivative offsets: bump.perturbed_normal scales them per sample by
+        # the gap between the exact derivative and the backends' central difference
+        channel = jnp.arange(attrs.shape[-1])
+        tA = jnp.concatenate([tA, jnp.stack([jnp.broadcast_to(jnp.where(channel == c, 1.0, 0.0), attrs.shape)
+                                             for c in (20, 21)])])
+        tV = jnp.concatenate([tV, jnp.zeros((2,) + V.shape)])
+        tZ = jnp.concatenate([tZ, jnp.zeros((2,) + z.shape)])
     return tV, tA, tZ
 
 
-def _step(env, xs, ys, win, carry, t):
+def _step(env, xs, ys, win, with_bump, with_env, carry, t):
     """Fold one triangle into the tile: clear if its pass starts here, then visit only the
     aligned windows of win = (wh, ww) samples that its (δ-widened) bounding box touches."""
     wh, ww = win
@@ -294,7 +331,7 @@ def _step(env, xs, ys, win, carry, t):
         part = tuple(lax.dynamic_slice(a, (z0,) * (a.ndim - 2) + (oy, ox), a.shape[:-2] + (wh, ww))
                      for a in state)
         part = _fold_window(env, t, setup, lax.dynamic_slice(xs, (ox,), (ww,)),
-                            lax.dynamic_slice(ys, (oy,), (wh,)), part)
+                            lax.dynamic_slice(ys, (oy,), (wh,)), part, with_bump, with_env)
         return tuple(lax.dynamic_update_slice(a, p, (z0,) * (a.ndim - 2) + (oy, ox))
                      for a, p in zip(state, part))
 
@@ -322,8 +359,8 @@ def _samples(env, th, tw):
 WINDOW = 8
 
 
-@partial(jax.jit, static_argnames=("th", "tw"))
-def tile_program(tri, env, th, tw):
+@partial(jax.jit, static_argnames=("th", "tw", "with_bump", "with_env"))
+def tile_program(tri, env, th, tw, with_bump=False, with_env=False):
     """Render one th×tw tile of samples for every candidate.
 
     th and tw must be multiples of min(WINDOW, th) and min(WINDOW, tw). Returns colour
@@ -342,5 +379,6 @@ def tile_program(tri, env, th, tw):
             jnp.zeros((4, K, th, tw)), jnp.zeros((K, th, tw)),
             jnp.full((K, th, tw), env["clear_stencil"], dtype=jnp.int32),
             jnp.zeros((4, K, th, tw)), jnp.zeros((4, K, th, tw)))
-    (color, dq, _, sens_c, sens_d, sten, _, _), _ = lax.scan(partial(_step, env, xs, ys, win), init, tri)
+    (color, dq, _, sens_c, sens_d, sten, _, _), _ = lax.scan(
+        partial(_step, env, xs, ys, win, with_bump, with_env), init, tri)
     return color, dq, jnp.max(sens_c, axis=1), jnp.max(sens_d, axis=0), sten[0]

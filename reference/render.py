@@ -15,9 +15,9 @@ import numpy as np
 from conformance.contract.precision import Precision
 from conformance.contract.scene import Scene
 
-from . import ambiguity, area_coverage, quantize, raster, texture
+from . import ambiguity, area_coverage, envmap, lod, quantize, raster, texture
 from conformance.contract.expectation import Expectation
-from .triangle_setup import SnapModel, bucket, build_table, pad_rows
+from .triangle_setup import SHADE_BUMP, SHADE_ENV, SHADE_SEED, SnapModel, bucket, build_table, pad_rows
 
 TILE = 128
 
@@ -54,6 +54,7 @@ def _render_plain(scene: Scene, precision: Precision, ties: str = "top-left") ->
     """The texture-free pipeline (texture.py builds textured scenes on two of these)."""
     tie_dirs = ambiguity.tie_directions(ties)
     t0 = time.perf_counter()
+    scene, lod_levels = lod.resolve(scene)       # the levels of detail this scene draws
     target = scene.target
     k = target.supersample
     H, W = target.height, target.width
@@ -105,6 +106,10 @@ def _render_plain(scene: Scene, precision: Precision, ties: str = "top-left") ->
         keep.append(np.flatnonzero(hit | table["clear_c"] | table["clear_d"] | table["clear_s"]
                                    | np.any(table["acc_op"] > 0, axis=1)))
     size = bucket(max(len(i) for i in keep))
+    with_bump = bool(np.any(table["valid"] & (table["shade"] == SHADE_BUMP)))   # its own programs
+    with_env = bool(np.any(table["valid"] & np.isin(table["shade"], (SHADE_ENV, SHADE_SEED))))
+    if with_env or with_bump:
+        env["envtex"] = envmap.stack_textures(envmap.textures_used(scene))
 
     Kc = ambiguity.N_CANDIDATES
     color_s = np.empty((Kc, Hs + th, Ws + tw, 4))
@@ -114,7 +119,8 @@ def _render_plain(scene: Scene, precision: Precision, ties: str = "top-left") ->
     stencil_s = np.empty((Hs + th, Ws + tw), dtype=np.uint8)
     for (y0, x0), index in zip(tiles, keep):
         rows = pad_rows(table, index, size)
-        out = raster.tile_program(rows, dict(env, x0=np.float64(x0), y0=np.float64(y0)), th=th, tw=tw)
+        out = raster.tile_program(rows, dict(env, x0=np.float64(x0), y0=np.float64(y0)), th=th, tw=tw,
+                                  with_bump=with_bump, with_env=with_env)
         c, d, sc, sd, sten = (np.asarray(o) for o in out)
         stencil_s[y0:y0 + th, x0:x0 + tw] = sten
         color_s[:, y0:y0 + th, x0:x0 + tw] = c.transpose(1, 2, 3, 0)
@@ -152,6 +158,7 @@ def _render_plain(scene: Scene, precision: Precision, ties: str = "top-left") ->
         "bucket": size, "tiles": len(tiles), "tile_shape": [th, tw],
         "candidates": Kc, "delta_px": snap.delta, "ties": ties,
         "exact_triangles": int(np.count_nonzero(table["valid"] & (table["delta"] == 0))),
+        **({"lod_levels": lod_levels} if lod_levels else {}),
         "time_s": t_end - t0, "setup_s": t_setup - t0, "raster_s": t_raster - t_setup,
     }
     if k > 1:      # how close the k×k grid's coverage gets to the exact area (aa.supersample)

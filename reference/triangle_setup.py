@@ -25,20 +25,22 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from conformance.contract.advanced import HEIGHTS, SURFACES
 from conformance.contract.precision import Precision
 from conformance.contract.scene import CULL_MODES, DEPTH_FUNCS, Scene
 
-from . import fragment_rows, lighting, transform
+from . import bump, envmap, fragment_rows, lighting, transform
 from .assembly import triangle_indices
 
-SHADE_INTERP, SHADE_FLAT, SHADE_PHONG = 0, 1, 2
-N_ATTR = 18                     # RGBA, normal (3), position (3), RGBA more / less highlight
+SHADE_INTERP, SHADE_FLAT, SHADE_PHONG, SHADE_BUMP, SHADE_ENV, SHADE_SEED = 0, 1, 2, 3, 4, 5
+N_ATTR = 22                     # RGBA, normal (3), position (3), RGBA more / less highlight,
+                                # bump (u, v), bump derivative offsets (2, zero: tangent inputs)
 MAX_2D_COORD = 2.0 ** 40        # beyond this many pixels the 2DH form is better conditioned
 GRID_NOISE = 2.0 ** -32         # float64 noise below this (relative) is snapped to the grid
 
 FIELDS = ("V", "cr", "det", "q", "z", "attrs", "mat", "lkind", "lvec", "lcol", "nl", "shade",
           "valid", "cull", "test", "func", "write", "delta", "clear_c", "clear_d", "bbox", "gid",
-          "nl_eps") + fragment_rows.FIELDS
+          "nl_eps", "bump", "env") + fragment_rows.FIELDS
 
 
 @dataclass
@@ -57,6 +59,7 @@ class SnapModel:
     float_error: float
     exact_ok: bool
     nl_eps: float
+    roundoff: float = 0.0       # 2^-vertex_mantissa_bits: the backend's relative float error
 
     @classmethod
     def from_precision(cls, precision: Precision, width: int, height: int) -> "SnapModel":
@@ -64,7 +67,8 @@ class SnapModel:
         float_error = 2.0 ** -precision.vertex_mantissa_bits * 8.0 * max(width, height)
         delta = 0.5 * grid * (1.0 + 1.0 / 16.0) + float_error
         return cls(delta=delta, grid=grid, float_error=float_error, exact_ok=float_error < 0.45 * grid,
-                   nl_eps=64.0 * 2.0 ** -precision.vertex_mantissa_bits)
+                   nl_eps=64.0 * 2.0 ** -precision.vertex_mantissa_bits,
+                   roundoff=2.0 ** -precision.vertex_mantissa_bits)
 
 
 def _cross_rows(V):
@@ -134,7 +138,8 @@ def _empty(n: int) -> dict:
             "valid": np.zeros(n, b), "cull": np.zeros(n, i4), "test": np.zeros(n, b),
             "func": np.zeros(n, i4), "write": np.zeros(n, b), "delta": np.zeros(n, f8),
             "clear_c": np.zeros(n, b), "clear_d": np.zeros(n, b), "bbox": np.zeros((n, 4), f8),
-            "gid": np.full(n, -1, i4), "nl_eps": np.zeros(n, f8), "_key": np.full((n, 13), np.nan, f8),
+            "gid": np.full(n, -1, i4), "nl_eps": np.zeros(n, f8),
+            "bump": np.zeros((n, bump.N_PARAMS), f8), "env": np.zeros((n, envmap.N_PARAMS), f8), "_key": np.full((n, 13), np.nan, f8),
             **fragment_rows.empty(n)}
 
 
@@ -163,13 +168,17 @@ def _draw_rows(scene: Scene, pas, draw, lights, snap: SnapModel, has_depth: bool
     kinds, vecs, cols, count = lights
     shade = SHADE_INTERP
     colours = [C, C, C]
-    if draw.shading in ("gouraud", "flat"):
+    if draw.program is not None:
+        shade = SHADE_SEED
+        colours = _seed_vertex(p4, world_view, mesh, draw.material, lights)
+    elif draw.shading in ("gouraud", "flat"):
         colours = lighting.vertex_colours(P, N, C, draw.material, kinds, vecs, cols, count, snap.nl_eps)
         if draw.shading == "flat":
             shade = SHADE_FLAT
     elif draw.shading == "phong":
-        shade = SHADE_PHONG
-    attrs_v = np.concatenate([colours[0], N, P, colours[1], colours[2]], axis=1)
+        shade = SHADE_BUMP if draw.bump is not None else SHADE_ENV if draw.envmap is not None else SHADE_PHONG
+    uv = np.zeros((nv, 2)) if mesh.uvs is None else np.asarray(mesh.uvs, dtype=np.float64)
+    attrs_v = np.concatenate([colours[0], N, P, colours[1], colours[2], uv, np.zeros((nv, 2))], axis=1)
 
     n = tri.shape[0]
     rows = _empty(n)
@@ -203,8 +212,16 @@ def _draw_rows(scene: Scene, pas, draw, lights, snap: SnapModel, has_depth: bool
     rows["write"][:] = test and bool(draw.state.depth_write)
     rows["func"][:] = DEPTH_FUNCS.index(draw.state.depth_func)
     rows["delta"][:] = np.where(exact, 0.0, snap.delta)
+    if shade == SHADE_BUMP:
+        rows["bump"][:] = _bump_params(scene, draw.bump, mesh.uvs, world_view, snap)
+    if shade == SHADE_ENV:
+        rows["env"][:] = _env_params(scene, draw.envmap)
+    if shade == SHADE_SEED:
+        w, h = scene.texture(draw.program.texture).size
+        names = [t.name for t in envmap.textures_used(scene)]
+        rows["env"][:, :4] = (3.0, names.index(draw.program.texture), w, h)
     fragment_rows.fill(rows, draw.state, scene.target)
-    if shade == SHADE_PHONG:
+    if shade in (SHADE_PHONG, SHADE_BUMP, SHADE_ENV):
         # N·L at a sample moves with the snap: bound |∇N| by the normals' spread over the
         # shortest edge (pixels) of the triangle.
         tn = N[tri]
@@ -223,6 +240,61 @@ def _draw_rows(scene: Scene, pas, draw, lights, snap: SnapModel, has_depth: bool
     rows["_key"][:, 0] = chain_ids.setdefault(chain, len(chain_ids))
     rows["_key"][:, 1:] = p4[tri].reshape(n, 12)
     return rows
+
+
+def _bump_params(scene, bp, uvs, world_view, snap: SnapModel) -> np.ndarray:
+    """One draw's row of bump parameters (bump.N_PARAMS): the bound on the rounding of a
+    backend's central difference at bump.ERROR, then the height texture's place and size."""
+    a, b = (float(x) for x in bp.size)
+    texture = [-1.0, 1.0, 1.0]
+    if bp.texture is not None:
+        tex = scene.texture(bp.texture)
+        error = bump.texture_rounding_error(tex.base()[..., 0], bp.amplitude)
+        texture = [[t.name for t in envmap.textures_used(scene)].index(bp.texture), *tex.size]
+    else:
+        error = bump.rounding_error(bp.amplitude, bp.frequency, float(np.abs(uvs).max(initial=0.0)),
+                                    snap.roundoff)
+    return np.array([HEIGHTS.index(bp.height), SURFACES.index(bp.surface), bp.amplitude,
+                     *np.asarray(bp.frequency, dtype=np.float64), a, b,
+                     *transform.normal_matrix(world_view).reshape(9), error, *texture])
+
+
+SEED_EXPONENT = 8.0
+
+
+def _seed_vertex(p4, world_view, mesh, material, lights):
+    """The lecture's vertex shader as written (docs/spec.md, "The lecture's program"): the
+    normal by the model-view 3×3 itself, L = −lightDir of the pass's first light, R normalised,
+    Diff = I·k_a + I·k_d·max(0, N·L), Spec = I·k_s·max(0, R·V)^8, each clamped to [0, 1] as a
+    vertex shader's colour outputs are. Returns the attribute colours: Diff (alpha 1) and Spec
+    (alpha 0) in the two variant slots (the program has no terminator rule)."""
+    with np.errstate(all="ignore"):
+        P = transform.cartesian(p4 @ world_view)
+        N = transform.normalize(np.asarray(mesh.normals, dtype=np.float64) @ world_view[:3, :3])
+        L = np.asarray(lights[1][0], dtype=np.float64)
+        I = np.asarray(lights[2][0], dtype=np.float64)
+        nl = N @ L
+        R = transform.normalize(2.0 * nl[:, None] * N - L[None])
+        V = -transform.normalize(P)
+        rv = np.maximum(np.sum(R * V, axis=1), 0.0)
+        diff = np.clip(I * material.ka + I * material.kd * np.maximum(nl, 0.0)[:, None], 0.0, 1.0)
+        spec = np.clip(I * material.ks * (rv ** SEED_EXPONENT)[:, None], 0.0, 1.0)
+    one, zero = np.ones((P.shape[0], 1)), np.zeros((P.shape[0], 1))
+    return [np.hstack([diff, one]), np.hstack([spec, zero]), np.hstack([spec, zero])]
+
+
+def _env_params(scene, env) -> np.ndarray:
+    """One draw's row of environment-map parameters (envmap.N_PARAMS)."""
+    names = [t.name for t in envmap.textures_used(scene)]
+    tex = scene.texture(env.texture)
+    w, h = tex.size
+    if env.bump_texture is None:
+        bump_row = [-1.0, 1.0, 1.0]
+    else:
+        bw, bh = scene.texture(env.bump_texture).size
+        bump_row = [names.index(env.bump_texture), bw, bh]
+    return np.array([1.0 if env.mapping == "sphere" else 2.0, names.index(env.texture), w, h, *bump_row,
+                     *np.asarray(env.bump_matrix, dtype=np.float64).reshape(4)])
 
 
 def build_table(scene: Scene, snap: SnapModel) -> dict:

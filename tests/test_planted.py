@@ -41,6 +41,15 @@ CASES = {
     GL + "PerspectiveDepthGL": (("depth.test",), ("raster.interpolation",), True),
     GL + "UngatedSpecularGL": (("light.phong",), ("mesh.triangles",), False),
     GL + "SpecularTimesMaterialGL": (("light.phong",), ("mesh.triangles",), False),
+    NUMBA + "BumpDvSignFlipped": (("bump.map",), ("lod.select", "shade.phong"), True),
+    NUMBA + "LodThresholdReversed": (("lod.select",), ("bump.map", "mesh.triangles"), True),
+    GL + "BumpDvSignGL": (("bump.map",), ("lod.select",), True),
+    GL + "LodReversedGL": (("lod.select",), ("bump.map",), True),
+    NUMBA + "CubeFacesSwapped": (("envmap.cube",), ("envmap.sphere", "envmap.bump"), True),
+    NUMBA + "WorldSpaceReflection": (("envmap.sphere", "envmap.cube", "envmap.bump"), ("shade.phong",), True),
+    NUMBA + "SeedExponent16": (("shader.seed_program",), ("light.phong", "envmap.sphere"), True),
+    GL + "SeedExponent16GL": (("shader.seed_program",), ("shade.gouraud",), True),
+    GL + "CubeFacesSwappedGL": (("envmap.cube",), ("envmap.sphere",), True),
 }
 
 

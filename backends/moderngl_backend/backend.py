@@ -20,10 +20,11 @@ from collections import OrderedDict
 import numpy as np
 
 from backends.base import BackendUnavailable, Frame, Unsupported
+from conformance.contract.advanced import HEIGHTS, SURFACES
 from conformance.contract.precision import Precision
 from conformance.contract.scene import Scene
 
-from . import fragment_state, gldump, glsl, rawgl
+from . import fragment_state, gldump, glsl, lod, rawgl
 from .accum import NEAREST, Accumulator
 from .textures import StageBinder, stage_key
 
@@ -39,6 +40,7 @@ CAPABILITIES = frozenset({
     "depth.test", "depth.precision",
     "light.phong", "shade.flat", "shade.gouraud", "shade.phong",
     "aa.supersample", "robust.degenerate", "robust.extreme",
+    "lod.select", "bump.map", "envmap.sphere", "envmap.cube", "envmap.bump", "shader.seed_program",
     "texture.nearest", "texture.bilinear", "texture.wrap", "texture.mipmap", "texture.anisotropic",
     "texture.ripmap", "texture.sat", "texture.volume", "texture.procedural", "texture.combine",
     "fog.linear", "fog.exp", "alpha.test", "blend.alpha", "blend.premultiplied", "blend.sorted",
@@ -96,6 +98,8 @@ class ModernglBackend:
     # a GPU's driver where there is one); `conformance backends` probes each.
     DRIVERS = ("llvmpipe", "softpipe", "auto")
     PLANTED: tuple = ()                     # planted GLSL bugs (glsl.PLANTED); only planted.py sets them
+    LOD_WRONG_WAY = False                   # planted: LoD thresholds compared the wrong way
+    SWAP_CUBE_FACES = False                 # planted: cube faces +x and -x uploaded exchanged
 
     def __init__(self, driver: str = "auto", clip_control: str = "auto", y_flip: str = "shader"):
         """driver: 'auto' or one of Mesa's software drivers in DRIVERS.
@@ -360,6 +364,7 @@ class ModernglBackend:
         if self.ctx is None:
             raise RuntimeError("moderngl backend is closed")
         t0 = time.perf_counter()
+        scene, lod_levels = lod.resolve(scene, self.LOD_WRONG_WAY)
         target = scene.target
         key = (target.depth_format, target.stencil_bits)
         if not self.formats.get(key, False):
@@ -398,7 +403,8 @@ class ModernglBackend:
         info = {"render_ms": (time.perf_counter() - t0) * 1e3,
                 "programs_compiled": self._compiled - compiled_before,
                 "driver": self.driver,
-                "depth_path": "glClipControl" if self.clip_control else "remap"}
+                "depth_path": "glClipControl" if self.clip_control else "remap",
+                **({"lod_levels": lod_levels} if lod_levels else {})}
         return Frame(color=color, depth=depth, stencil=stencil, info=info, debug=self._dump.sections)
 
     def _driver_lines(self) -> list:
@@ -450,11 +456,16 @@ class ModernglBackend:
                               depth_mode=target.depth_mode,
                               remap_z=not self.clip_control,
                               flip_y=self.y_flip == "shader",
-                              planted=self.PLANTED, fog=draw.state.fog.mode,
+                              planted=self.PLANTED, bump=draw.bump is not None,
+                              envmap=_envmap_kind(draw.envmap),
+                              program="" if draw.program is None else draw.program.name,
+                              fog=draw.state.fog.mode,
                               alpha_func=draw.state.alpha.func,
                               stages=tuple(stage_key(scene, st) for st in draw.stages))
         if draw.stages and target.supersample != 1:
             raise Unsupported("target.supersample: textured scenes are single-sample (docs/spec.md, Texturing)")
+        if draw.program is not None and (draw.state.fog.mode != "none" or draw.state.alpha.func != "always"):
+            raise Unsupported("draw.state: the lecture's program has no fog or alpha test (docs/spec.md)")
         prog = self._program(key)
         uniforms: dict = {}
         _set = functools.partial(_set_uniform, into=uniforms)
@@ -478,6 +489,18 @@ class ModernglBackend:
             if lights:
                 _set(prog, "u_light_color", np.array([l[1] for l in lights]))
                 _set(prog, "u_light_vec", np.array([l[2] for l in lights]))
+        if draw.envmap is not None:
+            self._bind_envmap(scene, draw.envmap, prog)
+        if draw.program is not None:
+            self._bind_program_texture(scene, draw.program.texture, prog)
+        if draw.bump is not None:
+            _set_int(prog, "u_height_kind", HEIGHTS.index(draw.bump.height))
+            _set_int(prog, "u_surface_kind", SURFACES.index(draw.bump.surface))
+            _set(prog, "u_amplitude", draw.bump.amplitude)
+            _set(prog, "u_frequency", draw.bump.frequency)
+            _set(prog, "u_size", draw.bump.size)
+            if draw.bump.texture is not None:
+                self._bind_2d(scene.texture(draw.bump.texture), prog, "u_height", 0)
         fog = draw.state.fog
         if fog.mode != "none":
             for name, value in (("u_fog_color", fog.color), ("u_fog_start", fog.start),
@@ -500,6 +523,9 @@ class ModernglBackend:
             columns += [mesh.uvs if mesh.uvs is not None else np.zeros((n, 2)),
                         mesh.uvw if mesh.uvw is not None else np.zeros((n, 3))]
             layout, names = layout + " 2f 3f", names + ("in_uv", "in_uvw")
+        elif draw.bump is not None or draw.envmap is not None or draw.program is not None:
+            uvs = mesh.uvs if mesh.uvs is not None else np.zeros((n, 2))
+            columns, layout, names = columns + [uvs], layout + " 2f", glsl.BUMP_ATTRIBUTES
         data = np.hstack(columns).astype(np.float32)
         vbo = self._keep(ctx.buffer(data.tobytes()))
         ibo = None
@@ -531,6 +557,55 @@ class ModernglBackend:
         self._dump.draw(pass_index, glsl.sources(key), call,
                         self._queried(gldump.draw_state, self.clip_control), uniforms)
         vao.render(mode=mode, vertices=count)
+
+    def _bind_envmap(self, scene, env, prog) -> None:
+        """Upload the environment map (and its bump texture) as GL textures: level 0, bilinear,
+        clamped to the edge; texels row 0 is t = 0, as glTexImage2D takes them."""
+        units = [("u_env", env.texture)] + ([("u_env_bump", env.bump_texture)] if env.bump_texture else [])
+        for unit, (uniform, name) in enumerate(units):
+            tex = scene.texture(name)
+            texels = np.ascontiguousarray(tex.texels)
+            if tex.kind == "cube" and self.SWAP_CUBE_FACES:
+                texels = np.ascontiguousarray(texels[[1, 0, 2, 3, 4, 5]])
+            dtype = "f1" if tex.format == "rgba8" else "f4"
+            data = texels.astype(np.uint8 if dtype == "f1" else np.float32).tobytes()
+            make = self.ctx.texture_cube if tex.kind == "cube" else self.ctx.texture
+            gl_tex = self._keep(make(tuple(tex.size), 4, data, dtype=dtype))
+            gl_tex.filter = (self._mgl.LINEAR, self._mgl.LINEAR)
+            if tex.kind == "cube":
+                rawgl_clamp_cube(gl_tex)
+            else:
+                gl_tex.repeat_x = gl_tex.repeat_y = False
+            gl_tex.use(location=unit)
+            _set_int(prog, uniform, unit)
+        m = np.asarray(env.bump_matrix, dtype=np.float64)
+        _set_uniform(prog, "u_bump_row0", m[0], {})
+        _set_uniform(prog, "u_bump_row1", m[1], {})
+
+    def _bind_2d(self, tex, prog, uniform, unit) -> None:
+        """A 2d texture at level 0, bilinear, clamped to the edge, on texture unit `unit`."""
+        dtype = "f1" if tex.format == "rgba8" else "f4"
+        data = np.ascontiguousarray(tex.texels).astype(np.uint8 if dtype == "f1" else np.float32).tobytes()
+        gl_tex = self._keep(self.ctx.texture(tuple(tex.size), 4, data, dtype=dtype))
+        gl_tex.filter = (self._mgl.LINEAR, self._mgl.LINEAR)
+        gl_tex.repeat_x = gl_tex.repeat_y = False
+        gl_tex.use(location=unit)
+        _set_int(prog, uniform, unit)
+
+    def _bind_program_texture(self, scene, name, prog) -> None:
+        """The program's sampler: trilinear (LINEAR_MIPMAP_LINEAR, LINEAR) over glGenerateMipmap's
+        chain, clamped to the edge (docs/spec.md, "The lecture's program")."""
+        tex = scene.texture(name)
+        if isinstance(tex.mipmaps, tuple):
+            raise Unsupported(f"program texture {name!r}: given mip levels are not uploaded by this backend")
+        dtype = "f1" if tex.format == "rgba8" else "f4"
+        data = np.ascontiguousarray(tex.texels).astype(np.uint8 if dtype == "f1" else np.float32).tobytes()
+        gl_tex = self._keep(self.ctx.texture(tuple(tex.size), 4, data, dtype=dtype))
+        gl_tex.build_mipmaps()
+        gl_tex.filter = (self._mgl.LINEAR_MIPMAP_LINEAR, self._mgl.LINEAR)
+        gl_tex.repeat_x = gl_tex.repeat_y = False
+        gl_tex.use(location=0)
+        _set_int(prog, "u_tex", 0)
 
     def _read(self, fbo, target, width, height, has_depth, has_stencil):
         rows = slice(None, None, -1) if self.y_flip == "readback" else slice(None)
@@ -588,6 +663,27 @@ class ModernglBackend:
         if stencil is not None:
             stencil = np.ascontiguousarray(stencil.reshape(h, k, w, k)[:, c, :, c])
         return resolved, depth, stencil
+
+
+def _envmap_kind(env) -> str:
+    if env is None:
+        return ""
+    return "cube" if env.mapping == "cube" else ("sphere-bump" if env.bump_texture else "sphere")
+
+
+def rawgl_clamp_cube(tex) -> None:
+    """Clamp a cube texture to its edges on every axis (moderngl's cube textures have no
+    repeat flags; the wrap of a cube lookup is its face's edge clamp)."""
+    for attr in ("repeat_x", "repeat_y", "repeat_z"):
+        if hasattr(tex, attr):
+            setattr(tex, attr, False)
+
+
+def _set_int(prog, name, value: int) -> None:
+    """Write an int uniform if the compiler kept it."""
+    member = prog.get(name, None)
+    if member is not None:
+        member.value = int(value)
 
 
 def _set_uniform(prog, name, value, into: dict) -> None:

@@ -41,10 +41,11 @@ from . import glsl_fragment, texture_glsl
 
 MAX_LIGHTS = 8
 ATTRIBUTES = ("in_position", "in_normal", "in_color")
+BUMP_ATTRIBUTES = ATTRIBUTES + ("in_uv",)
 # Planted bugs (backends/moderngl_backend/planted.py), each one change of the generated source;
 # they exist to prove that the suite detects them on a real driver.
 PLANTED = ("truncate-color", "modelview-normals", "perspective-depth", "ungated-specular",
-           "specular-times-material", "fog-inverted") + texture_glsl.PLANTED
+           "specular-times-material", "bump-dv-sign", "seed-exponent-16", "fog-inverted") + texture_glsl.PLANTED
 
 
 @dataclass(frozen=True)
@@ -55,6 +56,9 @@ class ProgramKey:
     remap_z: bool = False   # True when glClipControl is missing
     flip_y: bool = True     # negate clip y: window y then points down, like the spec's
     planted: tuple = ()     # names from PLANTED; empty for the real backend
+    bump: bool = False      # phong with a bump-mapped normal (docs/spec.md, Bump mapping)
+    envmap: str = ""        # '' | 'sphere' | 'cube' | 'sphere-bump' (docs/spec.md, Environment mapping)
+    program: str = ""       # '' | 'seed': the lecture's shader program instead of the fixed function
     fog: str = "none"       # none | linear | exp | exp2 (glsl_fragment.py)
     alpha_func: str = "always"   # the alpha test's compare function; always = off
     stages: tuple = ()      # texture_glsl.StageKey per texture stage of the draw
@@ -95,6 +99,92 @@ _LIGHT_TERM = """    {{
 """
 
 
+_BUMP = """
+uniform int u_height_kind;      // 0 sines, 1 ridges
+uniform int u_surface_kind;     // 0 plane, 1 sphere, 2 torus
+uniform float u_amplitude;
+uniform vec2 u_frequency;
+uniform vec2 u_size;
+uniform mat3 u_normal_matrix;
+const float TWO_PI = 6.283185307179586;
+const float PI = 3.141592653589793;
+const float FD_STEP = 1.0 / 256.0;   // central differences, as hardware differences texels
+
+uniform sampler2D u_height;      // kind 2: a height texture, bilinear, clamped to the edge
+
+float height(vec2 q) {{
+    if (u_height_kind == 0)
+        return u_amplitude * sin(TWO_PI * u_frequency.x * q.x) * sin(TWO_PI * u_frequency.y * q.y);
+    if (u_height_kind == 1)
+        return u_amplitude * sin(TWO_PI * dot(u_frequency, q));
+    return u_amplitude * texture(u_height, q).r;
+}}
+
+// The surface tangents S_u, S_v in closed form.
+void tangents(vec2 q, out vec3 su, out vec3 sv) {{
+    float a = u_size.x, b = u_size.y;
+    if (u_surface_kind == 0) {{
+        su = vec3(2.0 * a, 0.0, 0.0);
+        sv = vec3(0.0, 2.0 * b, 0.0);
+        return;
+    }}
+    float ca = cos(TWO_PI * q.x), sa = sin(TWO_PI * q.x);
+    if (u_surface_kind == 1) {{
+        float cp = cos(PI * q.y), sp = sin(PI * q.y);
+        su = TWO_PI * a * vec3(-sa * sp, ca * sp, 0.0);
+        sv = PI * a * vec3(ca * cp, sa * cp, sp);
+        return;
+    }}
+    float cb = cos(TWO_PI * q.y), sb = sin(TWO_PI * q.y);
+    su = TWO_PI * (a + b * cb) * vec3(-sa, ca, 0.0);
+    sv = TWO_PI * b * vec3(-sb * ca, -sb * sa, cb);
+}}
+
+// Blinn's perturbed normal N + (b_u (N x S_v) - b_v (N x S_u)) / |N|, N = S_u x S_v, to view space.
+vec3 bumped_normal(vec2 q) {{
+    // a height texture is differenced one texel apart
+    vec2 h = u_height_kind == 2 ? 1.0 / vec2(textureSize(u_height, 0)) : vec2(FD_STEP);
+    vec2 du = vec2(h.x, 0.0), dv = vec2(0.0, h.y);
+    float bu = (height(q + du) - height(q - du)) / (2.0 * h.x);
+    float bv = {bv_sign}(height(q + dv) - height(q - dv)) / (2.0 * h.y);
+    vec3 su, sv;
+    tangents(q, su, sv);
+    vec3 n = cross(su, sv);
+    vec3 p = n + (bu * cross(n, sv) - bv * cross(n, su)) / length(n);
+    return p * u_normal_matrix;
+}}
+"""
+
+
+_ENVMAP = """
+uniform {sampler} u_env;
+{bump_uniforms}
+// C * env(R): R = E - 2 (N.E) N in view space, z flipped into GL's eye space (which looks along -z).
+vec4 env_colour(vec3 P, vec3 N) {{
+    vec3 e = normalize(P);
+    vec3 r = e - 2.0 * dot(N, e) * N;
+    r.z = -r.z;
+{lookup}
+}}
+"""
+_SPHERE_LOOKUP = """    float m = 2.0 * sqrt(r.x * r.x + r.y * r.y + (r.z + 1.0) * (r.z + 1.0));
+    vec2 st = r.xy / m + 0.5;   // OpenGL's sphere map
+{bump}    return texture(u_env, st);"""
+_EMBM = """    vec2 d = 2.0 * texture(u_env_bump, v_uv).rg - 1.0;   // (du, dv)
+    st += vec2(dot(u_bump_row0, d), dot(u_bump_row1, d));
+"""
+
+
+def _envmap(key: ProgramKey) -> str:
+    if key.envmap == "cube":
+        # the driver selects the face and (s, t) by the GL table (section 8.13)
+        return _ENVMAP.format(sampler="samplerCube", bump_uniforms="", lookup="    return texture(u_env, r);")
+    bump = key.envmap == "sphere-bump"
+    uniforms = "uniform sampler2D u_env_bump;\nuniform vec2 u_bump_row0;\nuniform vec2 u_bump_row1;\n" if bump else ""
+    return _ENVMAP.format(sampler="sampler2D", bump_uniforms=uniforms,
+                          lookup=_SPHERE_LOOKUP.format(bump=_EMBM if bump else ""))
+
+
 def _lighting(key: ProgramKey) -> str:
     n = len(key.lights)
     if n:
@@ -128,6 +218,8 @@ in vec4 in_color;
         src.append(f"{qual}out vec4 v_rgba;\n")
     elif key.shading == "phong":
         src.append("out vec3 v_position_view;\nout vec3 v_normal_view;\nout vec4 v_color;\n")
+        if key.bump or key.envmap:
+            src.append("in vec2 in_uv;\nout vec2 v_uv;\n")
     else:
         src.append("out vec4 v_color;\n")
     if _perspective_depth(key):
@@ -152,6 +244,8 @@ in vec4 in_color;
         body.append("    v_rgba = vec4(shade(P, normalize(n_view), C.rgb), C.a);\n")
     elif key.shading == "phong":
         body.append("    v_position_view = P;\n    v_normal_view = normalize(n_view);\n    v_color = C;\n")
+        if key.bump or key.envmap:
+            body.append("    v_uv = in_uv;\n")
     else:
         body.append("    v_color = C;\n")
     src.append("void main() {\n" + "".join(body) + "}\n")
@@ -169,7 +263,15 @@ def fragment_shader(key: ProgramKey) -> str:
     elif key.shading == "phong":
         src.append("in vec3 v_position_view;\nin vec3 v_normal_view;\nin vec4 v_color;\n")
         src.append(_lighting(key))
-        colour = "vec4(shade(v_position_view, normalize(v_normal_view), v_color.rgb), v_color.a)"
+        normal = "v_normal_view"
+        if key.bump:
+            src.append("in vec2 v_uv;\n")
+            src.append(_BUMP.format(bv_sign="-" if "bump-dv-sign" in key.planted else ""))
+            normal = "bumped_normal(v_uv)"
+        colour = f"vec4(shade(v_position_view, normalize({normal}), v_color.rgb), v_color.a)"
+        if key.envmap:
+            src.append("in vec2 v_uv;\n" + _envmap(key))
+            colour = "v_color * env_colour(v_position_view, normalize(v_normal_view))"
     else:
         src.append("in vec4 v_color;\n")
         colour = "v_color"
@@ -192,6 +294,63 @@ def fragment_shader(key: ProgramKey) -> str:
     return "".join(src)
 
 
+SEED_VERTEX = """
+// The lecture's vertex shader (docs/spec.md, "The lecture's program"), as written.
+uniform mat4 u_modelview;      // WorldView, row vectors
+uniform mat4 u_projection;
+uniform vec3 u_light_vec[1];   // L = -lightDir in view space
+uniform vec3 u_light_color[1]; // I_a = I_d = I_s
+uniform float u_ka;
+uniform float u_kd;
+uniform float u_ks;
+in vec4 in_position;
+in vec3 in_normal;
+in vec4 in_color;
+in vec2 in_uv;
+out vec3 v_diff;
+out vec3 v_spec;
+out vec2 v_tex;
+void main() {{
+    vec4 p_view = in_position * u_modelview;
+    vec3 P = p_view.xyz / p_view.w;
+    vec3 N = normalize(in_normal * mat3(u_modelview));
+    vec3 L = u_light_vec[0];
+    vec3 R = normalize(2.0 * dot(N, L) * N - L);
+    vec3 V = -normalize(P);
+    gl_Position = p_view * u_projection;
+{position_fixups}    vec3 I = u_light_color[0];
+    v_diff = clamp(I * u_ka + I * u_kd * max(0.0, dot(N, L)), 0.0, 1.0);
+    v_spec = clamp(I * u_ks * pow(max(0.0, dot(R, V)), {exponent}), 0.0, 1.0);
+    v_tex = in_uv;
+}}
+"""
+
+SEED_FRAGMENT = """
+// The lecture's pixel shader: tex2D(Sampler, Tex) * Diff + Spec, the sampler trilinear.
+uniform sampler2D u_tex;
+in vec3 v_diff;
+in vec3 v_spec;
+in vec2 v_tex;
+out vec4 f_color;
+void main() {
+    vec4 t = texture(u_tex, v_tex);
+    f_color = vec4(clamp(t.rgb * v_diff + v_spec, 0.0, 1.0), t.a);
+}
+"""
+
+
+def seed_sources(key: ProgramKey) -> tuple:
+    """(vertex, fragment) of the lecture's program; the clip-space fix-ups as for every draw."""
+    fixups = ""
+    if key.flip_y:
+        fixups += "    gl_Position.y = -gl_Position.y;\n"
+    if key.remap_z:
+        fixups += "    gl_Position.z = 2.0 * gl_Position.z - gl_Position.w;\n"
+    exponent = "16.0" if "seed-exponent-16" in key.planted else "8.0"
+    return (_HEADER + SEED_VERTEX.format(position_fixups=fixups, exponent=exponent),
+            _HEADER + SEED_FRAGMENT)
+
+
 def _perspective_depth(key: ProgramKey) -> bool:
     return "perspective-depth" in key.planted and key.depth_mode == "z"
 
@@ -200,9 +359,17 @@ def sources(key: ProgramKey) -> tuple:
     """(vertex shader, fragment shader) for one fixed-function state."""
     if key.shading not in ("unlit", "flat", "gouraud", "phong"):
         raise ValueError(f"unknown shading {key.shading!r}")
+    if (key.bump or key.envmap) and key.shading != "phong":
+        raise ValueError("a bump or environment map needs phong shading")
+    if key.envmap not in ("", "sphere", "cube", "sphere-bump"):
+        raise ValueError(f"unknown environment mapping {key.envmap!r}")
     unknown = set(key.planted) - set(PLANTED)
     if unknown:
         raise ValueError(f"unknown planted bug(s) {sorted(unknown)}")
     if len(key.lights) > MAX_LIGHTS:
         raise ValueError(f"{len(key.lights)} lights exceeds {MAX_LIGHTS}")
+    if key.program == "seed":
+        if key.depth_mode != "z":
+            raise ValueError("the lecture's program writes no w-buffer depth")
+        return seed_sources(key)
     return vertex_shader(key), fragment_shader(key)

@@ -82,7 +82,34 @@ class TextureBiasGL(ModernglBackend):
     PLANTED = ("texture-bias",)
 
 
+
+class BumpDvSignGL(ModernglBackend):
+    """The bump map's ∂b/∂v is taken with its sign flipped in the fragment shader."""
+    name = "planted-gl-bump-dv-sign"
+    PLANTED = ("bump-dv-sign",)
+
+
+class LodReversedGL(ModernglBackend):
+    """The application's LoD thresholds compared the wrong way (near objects drawn coarse)."""
+    name = "planted-gl-lod-reversed"
+    LOD_WRONG_WAY = True
+
+
+class SeedExponent16GL(ModernglBackend):
+    """The lecture's vertex shader with pow(…, 16.0) instead of 8."""
+    name = "planted-gl-seed-exponent-16"
+    PLANTED = ("seed-exponent-16",)
+
+
+class CubeFacesSwappedGL(ModernglBackend):
+    """The cube map's +x and −x faces uploaded exchanged (the application's face table wrong)."""
+    name = "planted-gl-cube-faces-swapped"
+    SWAP_CUBE_FACES = True
+
+
+
 PLANTED = (TruncatedColorGL, ModelViewNormalsGL, PerspectiveDepthGL, UngatedSpecularGL, SpecularTimesMaterialGL,
-           FogInvertedGL, AffineUvGL, LodPlusOneGL, NearestMipGL, ClampForRepeatGL, NoAnisotropyGL, TextureBiasGL)
+           FogInvertedGL, AffineUvGL, LodPlusOneGL, NearestMipGL, ClampForRepeatGL, NoAnisotropyGL, TextureBiasGL,
+           BumpDvSignGL, LodReversedGL, SeedExponent16GL, CubeFacesSwappedGL)
 
 __all__ = [cls.__name__ for cls in PLANTED] + ["PLANTED"]

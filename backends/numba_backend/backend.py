@@ -19,14 +19,17 @@ import numba
 import numpy as np
 
 from backends.base import Frame, Unsupported
+from conformance.contract.advanced import HEIGHTS, SURFACES, Bump, Envmap, Lod
 from conformance.contract.precision import Precision
 from conformance.contract.fragment import (BLEND_EQUATIONS, BLEND_FACTORS, COMPARE_FUNCS, FOG_MODES, STENCIL_OPS,
                                            Accum, AlphaTest, Blend, Fog, Stencil)
 from conformance.contract.scene import (CULL_MODES, DEPTH_FUNCS, SHADINGS, TOPOLOGIES, Draw, Light, Material,
                                Mesh, Node, Pass, RenderState, Scene, Target)
 
+from . import bump, envmap
 from . import fragment as F
 from . import kernels as K
+from . import lod
 from . import texture as T
 
 CAPABILITIES = frozenset({
@@ -34,6 +37,7 @@ CAPABILITIES = frozenset({
     "scenegraph.hierarchy", "projection.orthographic", "projection.perspective", "clip.frustum",
     "raster.coverage", "raster.interpolation", "depth.test", "depth.precision", "light.phong",
     "shade.flat", "shade.gouraud", "shade.phong", "aa.supersample", "robust.degenerate", "robust.extreme",
+    "lod.select", "bump.map", "envmap.sphere", "envmap.cube", "envmap.bump", "shader.seed_program",
     "texture.nearest", "texture.bilinear", "texture.wrap", "texture.mipmap", "texture.anisotropic",
     "texture.ripmap", "texture.sat", "texture.volume", "texture.procedural", "texture.combine",
     "fog.linear", "fog.exp", "alpha.test", "blend.alpha", "blend.premultiplied", "blend.sorted",
@@ -43,11 +47,12 @@ CAPABILITIES = frozenset({
 # The fields of the Scene contract this renderer understands; any other field (a later
 # family's) with a non-default value makes render() raise Unsupported instead of guessing.
 _KNOWN_FIELDS = {
-    Scene: {"target", "passes", "nodes", "meta", "textures"},
+    Scene: {"target", "passes", "nodes", "meta", "lod_budget", "textures"},
     Target: {"width", "height", "color_format", "depth_format", "depth_mode", "w_range",
              "stencil_bits", "supersample", "clear_color", "clear_depth", "clear_stencil", "accum_buffer"},
     Pass: {"view", "projection", "lights", "draws", "clear", "accum"},
-    Draw: {"mesh", "model", "node", "material", "shading", "state", "stages"},
+    Draw: {"mesh", "model", "node", "material", "shading", "state", "stages", "bump", "lod", "envmap",
+           "program"},
     Mesh: {"positions", "normals", "colors", "indices", "topology", "uvs", "uvw"},
     Material: {"color", "ka", "kd", "ks", "shininess"},
     RenderState: {"depth_test", "depth_func", "depth_write", "cull", "fog", "alpha", "blend", "stencil"},
@@ -58,6 +63,9 @@ _KNOWN_FIELDS = {
     Accum: {"op", "value"},
     Light: {"type", "color", "direction", "position"},
     Node: {"name", "matrix", "children"},
+    Bump: {"height", "amplitude", "frequency", "surface", "size", "texture"},
+    Lod: {"levels", "rule", "thresholds", "center", "radius"},
+    Envmap: {"texture", "mapping", "bump_texture", "bump_matrix"},
 }
 _KNOWN_COLOR = ("rgba8", "rgba32f")
 _DEPTH_KIND = {"none": 0, "d16": 1, "d24": 2, "d32f": 3}
@@ -117,7 +125,9 @@ class NumbaBackend:
                  specular_color: str = "light", provoking_vertex: str = "last", fog_inverted: bool = False,
                  premultiplied_as_straight: bool = False, stencil_incr_wraps: bool = False,
                  stencil_depth_off_is_fail: bool = False, sample_shift: float = 0.0,
-                 texture_bugs: T.Config = T.Config(), warm_up: bool = True, **options):
+                 texture_bugs: T.Config = T.Config(), lod_compare: str = "spec", bump_dv_sign: float = 1.0,
+                 cube_faces: str = "spec", reflection_space: str = "eye", seed_exponent: float = 8.0,
+                 warm_up: bool = True, **options):
         _choose("fill_rule", fill_rule, FILL_RULES)
         _choose("provoking_vertex", provoking_vertex, ("last", "first"))
         _choose("interpolation", interpolation, ("perspective", "affine"))
@@ -125,6 +135,15 @@ class NumbaBackend:
         _choose("normal_matrix", normal_matrix, ("inverse-transpose", "modelview"))
         _choose("depth_interpolation", depth_interpolation, ("window", "perspective"))
         _choose("specular_color", specular_color, ("light", "material"))
+        _choose("lod_compare", lod_compare, ("spec", "reversed"))
+        _choose("bump_dv_sign", bump_dv_sign, (1.0, -1.0))
+        self._lod_reversed = lod_compare == "reversed"
+        _choose("cube_faces", cube_faces, ("spec", "swap-x"))
+        _choose("reflection_space", reflection_space, ("eye", "world"))
+        self._swap_faces = 1 if cube_faces == "swap-x" else 0
+        self._world_reflection = reflection_space == "world"
+        self._seed_exponent = F32(seed_exponent)     # the lecture's program: 8 (others are planted)
+        self._bump_dv_sign = float(bump_dv_sign)
         if not 0.0 <= coverage_epsilon < 1.0:
             raise ValueError(f"coverage_epsilon {coverage_epsilon!r} is not in [0, 1) pixels")
         self._fill = FILL_RULES.index(fill_rule)
@@ -199,6 +218,7 @@ class NumbaBackend:
     def render(self, scene: Scene) -> Frame:
         t_start = time.perf_counter()
         _check_supported(scene, "scene")
+        scene, lod_levels = lod.resolve(scene, self._lod_reversed)
         _check_supported(scene.target, "target")
         for n, node in enumerate(scene.nodes):
             _check_supported(node, f"nodes[{n}]")
@@ -212,6 +232,8 @@ class NumbaBackend:
                 _check_supported(d.mesh, base + ".mesh")
                 _check_supported(d.material, base + ".material")
                 _check_supported(d.state, base + ".state")
+                if d.bump is not None:
+                    _check_supported(d.bump, base + ".bump")
                 for name in ("fog", "alpha", "blend", "stencil"):
                     _check_supported(getattr(d.state, name), f"{base}.state.{name}")
             for ai, op in enumerate(p.accum):
@@ -239,6 +261,12 @@ class NumbaBackend:
         stencil = np.full((hs, ws) if tg.stencil_bits else (1, 1), tg.clear_stencil, np.uint8)
         acc = np.zeros((hs, ws, 4), F32) if tg.accum_buffer else None
 
+        env_names = sorted({n for p in scene.passes for d in p.draws if d.envmap is not None
+                            for n in (d.envmap.texture, d.envmap.bump_texture) if n is not None}
+                           | {d.program.texture for p in scene.passes for d in p.draws if d.program is not None}
+                           | {d.bump.texture for p in scene.passes for d in p.draws
+                              if d.bump is not None and d.bump.texture is not None})
+        envtex = envmap.stack([scene.texture(n) for n in env_names])
         ntx = (ws + K.TILE - 1) // K.TILE
         nty = (hs + K.TILE - 1) // K.TILE
         n_tris = 0
@@ -259,6 +287,8 @@ class NumbaBackend:
             parts = []
             dint = np.zeros((max(len(p.draws), 1), 4), np.int64)
             dmat = np.zeros((max(len(p.draws), 1), 8), F32)
+            dbump = np.zeros((max(len(p.draws), 1), bump.N_PARAMS), F32)
+            denv = np.zeros((max(len(p.draws), 1), envmap.N_PARAMS), F32)
             fint = np.zeros((max(len(p.draws), 1), F.NINT), np.int64)
             fflt = np.zeros((max(len(p.draws), 1), F.NFLT), F32)
             for di, d in enumerate(p.draws):
@@ -266,12 +296,19 @@ class NumbaBackend:
                 dint[di, 0] = 1 if (st.depth_test and depth_kind) else 0
                 dint[di, 1] = self._func_map[DEPTH_FUNCS.index(st.depth_func)]
                 dint[di, 2] = 1 if st.depth_write else 0
-                dint[di, 3] = SHADINGS.index(d.shading)
+                dint[di, 3] = (K.SHADE_BUMP if d.bump is not None else K.SHADE_ENV if d.envmap is not None
+                               else K.SHADE_SEED if d.program is not None else SHADINGS.index(d.shading))
                 m = d.material
                 dmat[di, :4] = np.asarray(m.color, dtype=F32)
                 dmat[di, 4:] = np.array([m.ka, m.kd, m.ks, m.shininess], dtype=F32)
                 fint[di], fflt[di] = _fragment_rows(st, tg)
-                out = self._geometry(scene, d, view, proj, dmat[di], lights, ws, hs)
+                if d.envmap is not None:
+                    denv[di] = self._env_row(scene, d.envmap, env_names)
+                if d.program is not None:
+                    denv[di, :4] = (3, env_names.index(d.program.texture), *scene.texture(d.program.texture).size)
+                out = self._geometry(scene, d, view, proj, dmat[di], lights, ws, hs, dbump[di])
+                if d.bump is not None and d.bump.texture is not None:
+                    dbump[di, 16:19] = (env_names.index(d.bump.texture), *scene.texture(d.bump.texture).size)
                 if out is not None and out[0].shape[0]:
                     parts.append((di, out))
             t1 = time.perf_counter()
@@ -294,7 +331,8 @@ class NumbaBackend:
                             cols[6], cols[7], cols[8], cols[9], tdraw, start, idx, dint, dmat, fint, fflt,
                             lights, color, depth, stencil, color8, depth_kind, depth_mode, float(w_near),
                             float(w_far), self._affine, self._renorm, self._truncate, self._persp_depth,
-                            self._spec_mode, self._plant)
+                            self._spec_mode, self._plant, dbump, F32(self._bump_dv_sign), denv, envtex,
+                            self._swap_faces)
             finally:
                 numba.set_num_threads(threads)
             t_rast += time.perf_counter() - t1
@@ -302,7 +340,7 @@ class NumbaBackend:
                 F.accumulate([(a.op, a.value) for a in p.accum], color, acc, color8)
 
         frame = self._read_back(tg, color, depth, stencil, color8, depth_kind, k)
-        frame.info = {"triangles_rasterized": int(n_tris),
+        frame.info = {"triangles_rasterized": int(n_tris), **({"lod_levels": lod_levels} if lod_levels else {}),
                       "seconds": {"geometry": t_geom, "raster": t_rast,
                                   "total": time.perf_counter() - t_start}}
         return frame
@@ -333,6 +371,34 @@ class NumbaBackend:
                 out[i, 4:7] = ph[:3] / w if (w != 0 and w != 1) else ph[:3]
         return out
 
+    def _seed_vertex(self, pos, wv, normals, m, lights) -> np.ndarray:
+        """The lecture's vertex shader in float32 (docs/spec.md, "The lecture's program"):
+        Diff (RGB, alpha 1) and Spec per vertex, each clamped as a vertex shader's colours."""
+        p = (pos @ wv)[:, :3]
+        n = np.asarray(normals, dtype=F32) @ wv[:3, :3]          # (float3x3)WorldView, as written
+        n = n / np.sqrt(np.sum(n * n, axis=1, keepdims=True, dtype=F32))
+        L = lights[0, 4:7]
+        I = lights[0, 1:4]
+        nl = n @ L
+        r = F32(2.0) * nl[:, None] * n - L[None]
+        r = r / np.sqrt(np.sum(r * r, axis=1, keepdims=True, dtype=F32))
+        v = -p / np.sqrt(np.sum(p * p, axis=1, keepdims=True, dtype=F32))
+        rv = np.maximum(np.sum(r * v, axis=1), F32(0.0))
+        out = np.zeros((pos.shape[0], 7), F32)
+        out[:, :3] = np.clip(I * F32(m.ka) + I * F32(m.kd) * np.maximum(nl, F32(0.0))[:, None], 0, 1)
+        out[:, 3] = 1.0
+        out[:, 4:7] = np.clip(I * F32(m.ks) * (rv ** self._seed_exponent)[:, None], 0, 1)
+        return out
+
+    @staticmethod
+    def _env_row(scene, env, names) -> np.ndarray:
+        w, h = scene.texture(env.texture).size
+        bump_row = [-1, 1, 1]
+        if env.bump_texture is not None:
+            bump_row = [names.index(env.bump_texture), *scene.texture(env.bump_texture).size]
+        return np.array([1 if env.mapping == "sphere" else 2, names.index(env.texture), w, h, *bump_row,
+                         *np.asarray(env.bump_matrix).reshape(4)], F32)
+
     def clip_positions(self, scene, pas, d) -> np.ndarray:
         """(N, 4) float32 clip coordinates of a draw's vertices, as the vertex stage makes them."""
         pos = np.asarray(d.mesh.positions, dtype=F32)
@@ -343,7 +409,7 @@ class NumbaBackend:
             world = world @ self._mat(m)
         return pos @ (world @ self._mat(pas.view)) @ self._mat(pas.projection)
 
-    def _geometry(self, scene, d, view, proj, mat, lights, ws, hs):
+    def _geometry(self, scene, d, view, proj, mat, lights, ws, hs, bump_row):
         mesh = d.mesh
         n = mesh.positions.shape[0]
         if n == 0 or mesh.vertex_count < 3:
@@ -373,10 +439,31 @@ class NumbaBackend:
             nrm = np.zeros((n, 3), F32)
         col = (np.ascontiguousarray(mesh.colors, dtype=F32) if mesh.colors is not None
                else np.ones((n, 4), F32))
+        uv = np.zeros((n, 2), F32) if mesh.uvs is None else np.ascontiguousarray(mesh.uvs, dtype=F32)
+        if d.envmap is not None:
+            shading = K.SHADE_ENV
+        if d.bump is not None:
+            shading = K.SHADE_BUMP
+            bump_row[:] = np.concatenate([
+                [HEIGHTS.index(d.bump.height), SURFACES.index(d.bump.surface), d.bump.amplitude],
+                np.asarray(d.bump.frequency), np.asarray(d.bump.size), nmat.reshape(9), [-1, 1, 1]]).astype(F32)
         clip = np.empty((n, 4), F32)
         var = np.empty((n, K.NVAR), F32)
         with np.errstate(all="ignore"):
-            K.vertex_stage(pos, nrm, col, wv, proj, nmat, mat, lights, shading, clip, var, self._spec_mode)
+            K.vertex_stage(pos, nrm, col, uv, wv, proj, nmat, mat, lights, shading, clip, var, self._spec_mode)
+            if d.program is not None:
+                var[:, :7] = self._seed_vertex(pos, wv, mesh.normals, d.material, lights)
+                var[:, 11:13] = uv
+            if d.envmap is not None and self._world_reflection:
+                # planted: normal and eye vector in world space (the eye at its world position)
+                eye = np.linalg.inv(view.astype(np.float64))[3, :3]
+                wv_world = (world.astype(np.float64) @ g_translate(-eye)).astype(F32)
+                n_world = np.linalg.inv(world[:3, :3].astype(np.float64)).T.astype(F32)
+                world_var = np.empty_like(var)
+                K.vertex_stage(pos, nrm, col, uv, np.ascontiguousarray(wv_world), proj,
+                               np.ascontiguousarray(n_world), mat, lights, shading, np.empty_like(clip),
+                               world_var, self._spec_mode)
+                var[:, 4:10] = world_var[:, 4:10]
         seq = np.ascontiguousarray(mesh.sequence(), dtype=np.int64)
         return K.assemble(seq, TOPOLOGIES.index(mesh.topology), clip, var, ws, hs,
                           CULL_MODES.index(d.state.cull), self._fill, self._grow, self._provoking)
@@ -402,6 +489,13 @@ class NumbaBackend:
         if tg.stencil_bits:    # each pixel's centre sample (supersampled stencil is not judged)
             stencil = np.ascontiguousarray(stencil_s[k // 2::k, k // 2::k])
         return Frame(color=np.ascontiguousarray(c), depth=dep, stencil=stencil)
+
+
+def g_translate(t) -> np.ndarray:
+    """The row-vector translation matrix (translation in the fourth row)."""
+    m = np.eye(4)
+    m[3, :3] = t
+    return m
 
 
 def _fragment_rows(state, target):

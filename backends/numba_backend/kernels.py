@@ -25,13 +25,18 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from . import bump, envmap
 from . import fragment as F
 
 SUBPIXEL_BITS = 8
 SUBPIXEL = 1 << SUBPIXEL_BITS          # fixed-point units per sample step
 HALF = SUBPIXEL >> 1                   # a sample centre sits half a step in
 TILE = 8                               # tile side in samples
-NVAR = 11                              # varyings: rgba, normal xyz, view position xyz, eye distance
+NVAR = 13                              # varyings: rgba, normal xyz, view position xyz, eye distance,
+                                       # bump / environment / program (u, v) at 11, 12
+SHADE_BUMP = 4                         # dint's shading code of a bump-mapped Phong draw
+SHADE_ENV = 5                          # … and of an environment-mapped one
+SHADE_SEED = 6                         # … and of the lecture's program (diffuse 0:4, specular 4:7, uv)
 MAX_POLY = 16                          # polygon buffer: 3 vertices + one per clip plane = 9
 MAX_FAN = 7                            # triangles a clipped 9-gon fans into
 SPEC_UNGATED = 1
@@ -124,7 +129,7 @@ def shade(px, py, pz, nx, ny, nz, cr, cg, cb, ca, mat, lights, spec_mode):
 # ---------------------------------------------------------------- vertex stage
 
 @njit(cache=True)
-def vertex_stage(pos, nrm, col, wv, proj, nmat, mat, lights, shading, clip, var, spec_mode):
+def vertex_stage(pos, nrm, col, uv, wv, proj, nmat, mat, lights, shading, clip, var, spec_mode):
     """Per vertex: p_clip = p · WV · P (float32 row vectors) and the varyings.
 
     unlit: var = C;  flat/gouraud: var = lit colour at the vertex;  phong: var = C, the
@@ -172,7 +177,9 @@ def vertex_stage(pos, nrm, col, wv, proj, nmat, mat, lights, shading, clip, var,
         ny = nrm[i, 0] * nmat[0, 1] + nrm[i, 1] * nmat[1, 1] + nrm[i, 2] * nmat[2, 1]
         nz = nrm[i, 0] * nmat[0, 2] + nrm[i, 1] * nmat[1, 2] + nrm[i, 2] * nmat[2, 2]
         nx, ny, nz = normalize3(nx, ny, nz)
-        if shading == 3:
+        if shading == 3 or shading == SHADE_BUMP or shading == SHADE_ENV:
+            var[i, 11] = uv[i, 0]
+            var[i, 12] = uv[i, 1]
             var[i, 0] = cr
             var[i, 1] = cg
             var[i, 2] = cb
@@ -505,10 +512,11 @@ def depth_pass(func, incoming, stored):
 
 
 @njit(cache=True, inline="always")
-def _shade_sample(t, shading, l0, l1, l2, iw0, iw1, iw2, tvar, tflat, mat, lights, affine, renorm,
-                  spec_mode, cval):
+def _shade_sample(t, d, shading, l0, l1, l2, iw0, iw1, iw2, tvar, tflat, mat, lights, affine, renorm,
+                  spec_mode, cval, dbump, dv_sign, denv, envtex, swap_faces, eval_):
     """The fragment's colour into cval (flat: the provoking vertex's; else interpolated, Phong
-    lit per sample) and its eye distance (interpolated like every attribute)."""
+    lit per sample; bump-mapped, environment-mapped or the lecture's program by their (u, v) at
+    varyings 11, 12) and its eye distance (interpolated like every attribute)."""
     one = np.float32(1.0)
     if affine != 0:
         q0 = l0
@@ -525,21 +533,41 @@ def _shade_sample(t, shading, l0, l1, l2, iw0, iw1, iw2, tvar, tflat, mat, light
     else:
         for c in range(4):
             cval[c] = (q0 * tvar[t, 0, c] + q1 * tvar[t, 1, c] + q2 * tvar[t, 2, c]) * rs
-        if shading == 3:
+        if shading == SHADE_SEED:
+            su = (q0 * tvar[t, 0, 11] + q1 * tvar[t, 1, 11] + q2 * tvar[t, 2, 11]) * rs
+            sv = (q0 * tvar[t, 0, 12] + q1 * tvar[t, 1, 12] + q2 * tvar[t, 2, 12]) * rs
+            p = denv[d]
+            envmap.bilinear(envtex, int(p[1]), 0, int(p[2]), int(p[3]), su, sv, eval_)
+            for c in range(3):
+                sp = (q0 * tvar[t, 0, 4 + c] + q1 * tvar[t, 1, 4 + c] + q2 * tvar[t, 2, 4 + c]) * rs
+                cval[c] = clamp01(eval_[c] * cval[c] + sp)
+            cval[3] = eval_[3]
+        if shading == 3 or shading == SHADE_BUMP or shading == SHADE_ENV:
             nx = (q0 * tvar[t, 0, 4] + q1 * tvar[t, 1, 4] + q2 * tvar[t, 2, 4]) * rs
             ny = (q0 * tvar[t, 0, 5] + q1 * tvar[t, 1, 5] + q2 * tvar[t, 2, 5]) * rs
             nz = (q0 * tvar[t, 0, 6] + q1 * tvar[t, 1, 6] + q2 * tvar[t, 2, 6]) * rs
+            if shading == SHADE_BUMP:
+                bu = (q0 * tvar[t, 0, 11] + q1 * tvar[t, 1, 11] + q2 * tvar[t, 2, 11]) * rs
+                bv = (q0 * tvar[t, 0, 12] + q1 * tvar[t, 1, 12] + q2 * tvar[t, 2, 12]) * rs
+                nx, ny, nz = bump.perturbed_normal(dbump[d], bu, bv, dv_sign, envtex, eval_)
             ppx = (q0 * tvar[t, 0, 7] + q1 * tvar[t, 1, 7] + q2 * tvar[t, 2, 7]) * rs
             ppy = (q0 * tvar[t, 0, 8] + q1 * tvar[t, 1, 8] + q2 * tvar[t, 2, 8]) * rs
             ppz = (q0 * tvar[t, 0, 9] + q1 * tvar[t, 1, 9] + q2 * tvar[t, 2, 9]) * rs
             if renorm != 0:
                 nx, ny, nz = normalize3(nx, ny, nz)
-            cr, cg, cb, ca = shade(ppx, ppy, ppz, nx, ny, nz, cval[0], cval[1], cval[2], cval[3],
-                                   mat, lights, spec_mode)
-            cval[0] = cr
-            cval[1] = cg
-            cval[2] = cb
-            cval[3] = ca
+            if shading == SHADE_ENV:
+                eu = (q0 * tvar[t, 0, 11] + q1 * tvar[t, 1, 11] + q2 * tvar[t, 2, 11]) * rs
+                ev = (q0 * tvar[t, 0, 12] + q1 * tvar[t, 1, 12] + q2 * tvar[t, 2, 12]) * rs
+                envmap.lookup(envtex, denv[d], nx, ny, nz, ppx, ppy, ppz, eu, ev, swap_faces, eval_)
+                for c in range(4):
+                    cval[c] = cval[c] * eval_[c]
+            else:
+                cr, cg, cb, ca = shade(ppx, ppy, ppz, nx, ny, nz, cval[0], cval[1], cval[2], cval[3],
+                                       mat, lights, spec_mode)
+                cval[0] = cr
+                cval[1] = cg
+                cval[2] = cb
+                cval[3] = ca
     return (q0 * tvar[t, 0, 10] + q1 * tvar[t, 1, 10] + q2 * tvar[t, 2, 10]) * rs
 
 
@@ -547,13 +575,15 @@ def _shade_sample(t, shading, l0, l1, l2, iw0, iw1, iw2, tvar, tflat, mat, light
 def rasterize(ws, hs, ea, eb, ec, eth, area, bbox, tz, tiw, tvar, tflat, tdraw,
               start, idx, dint, dmat, fint, fflt, lights, color, depth, stencil, color8,
               depth_kind, depth_mode, w_near, w_far, affine, renorm, truncate, persp_depth, spec_mode,
-              plant):
+              plant, dbump, dv_sign, denv, envtex, swap_faces):
     """Tiles in parallel; inside a tile, triangles in submission order (API order per sample).
 
     The planted bugs among the arguments (all 0 when correct): affine (attributes interpolated
     in screen space), renorm = 0 (Phong normal not renormalised), truncate (RGBA8 by floor, not
     round), persp_depth (z/w interpolated perspective-correctly), spec_mode (see shade), plant
-    (the fragment bugs of fragment.py).
+    (the fragment bugs of fragment.py), dv_sign = -1 (∂b/∂v of a bump map with its sign flipped),
+    swap_faces (cube faces +x and −x exchanged). dbump, denv: each draw's bump and
+    environment-map parameters (bump.py, envmap.py); envtex: the stacked environment textures.
 
     dint rows: [depth test (already false without a depth buffer), func, write, shading];
     fint/fflt rows: the draw's fragment state (fragment.py). color holds the stored values
@@ -576,6 +606,7 @@ def rasterize(ws, hs, ea, eb, ec, eth, area, bbox, tz, tiw, tvar, tflat, tdraw,
         tx = tile % ntx
         ty = tile // ntx
         cval = np.empty(4, np.float32)
+        eval_ = np.empty(4, np.float32)
         src = np.empty(4, np.float32)
         dst = np.empty(4, np.float32)
         for k in range(start[tile], start[tile + 1]):
@@ -629,8 +660,9 @@ def rasterize(ws, hs, ea, eb, ec, eth, area, bbox, tz, tiw, tvar, tflat, tdraw,
                         live = True
                         eye = np.float32(0.0)
                         if alpha_func != 7:
-                            eye = _shade_sample(t, shading, l0, l1, l2, iw0, iw1, iw2, tvar, tflat, mat,
-                                                lights, affine, renorm, spec_mode, cval)
+                            eye = _shade_sample(t, d, shading, l0, l1, l2, iw0, iw1, iw2, tvar, tflat, mat,
+                                                lights, affine, renorm, spec_mode, cval,
+                                                dbump, dv_sign, denv, envtex, swap_faces, eval_)
                             shaded = True
                             live = F.compare(alpha_func, clamp01(cval[3]), ff[6])
                         if live:
@@ -672,8 +704,9 @@ def rasterize(ws, hs, ea, eb, ec, eth, area, bbox, tz, tiw, tvar, tflat, tdraw,
                                 if dtest != 0 and dwrite != 0:
                                     depth[j, i] = q
                                 if not shaded:
-                                    eye = _shade_sample(t, shading, l0, l1, l2, iw0, iw1, iw2, tvar, tflat,
-                                                        mat, lights, affine, renorm, spec_mode, cval)
+                                    eye = _shade_sample(t, d, shading, l0, l1, l2, iw0, iw1, iw2, tvar, tflat,
+                                                        mat, lights, affine, renorm, spec_mode, cval,
+                                                        dbump, dv_sign, denv, envtex, swap_faces, eval_)
                                 for c in range(4):
                                     src[c] = clamp01(cval[c])
                                 if fog_mode != 0:

@@ -124,6 +124,46 @@ class SpecularTimesMaterial(NumbaBackend):
 
 # ---------------------------------------------------------------- texturing (texture.Config)
 
+class BumpDvSignFlipped(NumbaBackend):
+    """Bump mapping with the sign of ∂b/∂v flipped (the v tangent taken the wrong way round)."""
+    name = "planted-bump-dv-sign"
+
+    def __init__(self, **options):
+        super().__init__(bump_dv_sign=-1.0, **options)
+
+
+class LodThresholdReversed(NumbaBackend):
+    """Level-of-detail thresholds compared the wrong way (near objects get the coarse levels)."""
+    name = "planted-lod-reversed"
+
+    def __init__(self, **options):
+        super().__init__(lod_compare="reversed", **options)
+
+
+class CubeFacesSwapped(NumbaBackend):
+    """Cube-map faces +x and −x exchanged (a face table with two rows swapped)."""
+    name = "planted-cube-faces-swapped"
+
+    def __init__(self, **options):
+        super().__init__(cube_faces="swap-x", **options)
+
+
+class WorldSpaceReflection(NumbaBackend):
+    """The environment map indexed by the reflection computed in world space, not eye space."""
+    name = "planted-world-space-reflection"
+
+    def __init__(self, **options):
+        super().__init__(reflection_space="world", **options)
+
+
+class SeedExponent16(NumbaBackend):
+    """The lecture's program with specular exponent 16 instead of 8."""
+    name = "planted-seed-exponent-16"
+
+    def __init__(self, **options):
+        super().__init__(seed_exponent=16.0, **options)
+
+
 class AffineTextureCoords(NumbaBackend):
     """Texture coordinates interpolated linearly in screen space, not perspective-correctly."""
     name = "planted-affine-uv"
@@ -219,6 +259,8 @@ PLANTED = (BottomRightFill, EdgeCracks, EdgeDoubleHits, FirstProvokingVertex, Af
            PerspectiveDepth, CoverageEpsilon, UngatedSpecular, SpecularTimesMaterial, FogInverted,
            PremultipliedAsStraight, StencilIncrWraps, StencilDepthOffIsFail, SupersampleHalfSampleOff,
            AffineTextureCoords, MipLevelOffByOne, NearestBetweenLevels, ClampForRepeat, AnisotropyIgnored,
-           TextureColorBias)
+           TextureColorBias,
+           BumpDvSignFlipped, LodThresholdReversed, CubeFacesSwapped, WorldSpaceReflection,
+           SeedExponent16)
 
 __all__ = [cls.__name__ for cls in PLANTED] + ["PLANTED"]

@@ -18,6 +18,8 @@ from typing import Any
 
 import numpy as np
 
+from . import advanced
+
 FORMAT = "conformance-scene/1"
 
 COLOR_FORMATS = ("rgba8", "rgba32f")
@@ -339,6 +341,10 @@ class Draw:
     shading: str = "unlit"
     state: RenderState = field(default_factory=RenderState)
     stages: tuple = ()
+    bump: Any = None               # advanced.Bump: bump mapping of a parametric surface
+    lod: Any = None                # advanced.Lod: prepared levels of detail
+    envmap: Any = None             # advanced.Envmap: environment mapping
+    program: Any = None            # advanced.Program: the lecture's shader program
 
     def _validate(self, path):
         if not isinstance(self.mesh, Mesh):
@@ -351,6 +357,7 @@ class Draw:
         if self.shading != "unlit" and self.mesh.normals is None:
             raise SceneError(f"{path}.mesh.normals", f"required for {self.shading!r} shading")
         self.state._validate(f"{path}.state")
+        advanced.validate_draw(self, path)
 
 
 @dataclass(frozen=True, eq=False)
@@ -404,6 +411,7 @@ class Scene:
     nodes: tuple = ()
     meta: dict = field(default_factory=dict)
     textures: tuple = ()
+    lod_budget: Any = None         # triangles the levels of detail may draw in all (advanced.py)
 
     def __post_init__(self):
         if not isinstance(self.target, Target):
@@ -431,9 +439,13 @@ class Scene:
                 self._check_node_path(f"passes[{i}].draws[{j}].node", d.node, names)
                 object.__setattr__(d, "stages", _texture.validate_stages(
                     f"passes[{i}].draws[{j}].stages", d.stages, d.mesh, textures))
+                advanced.validate_envmap(d, f"passes[{i}].draws[{j}]", textures)
+                advanced.validate_program(d, p, f"passes[{i}].draws[{j}]", textures)
+                advanced.validate_bump_texture(d, f"passes[{i}].draws[{j}]", textures)
         _fragment.check_buffers(self.target, self.passes)
         if not isinstance(self.meta, dict):
             raise SceneError("meta", "expected an object")
+        object.__setattr__(self, "lod_budget", advanced.validate_budget(self.lod_budget))
 
     @staticmethod
     def _check_node_path(path, node_path, names):
@@ -541,13 +553,15 @@ _NESTED = {  # field name -> (dataclass, is a list)
     "target": (Target, False), "passes": (Pass, True), "nodes": (Node, True),
     "lights": (Light, True), "draws": (Draw, True), "mesh": (Mesh, False),
     "material": (Material, False), "state": (RenderState, False),
+    "bump": (advanced.Bump, False), "lod": (advanced.Lod, False), "levels": (Mesh, True),
+    "envmap": (advanced.Envmap, False), "program": (advanced.Program, False),
     "fog": (Fog, False), "alpha": (AlphaTest, False), "blend": (Blend, False),
     "stencil": (Stencil, False), "accum": (Accum, True),
 }
 
 # Fields added after conformance-scene/1 first shipped: left out of the JSON (and so of the
 # content hash) while they hold their default, so older files and hashes stay valid.
-_OPTIONAL = {"textures": (), "stages": (), "uvs": None, "uvw": None}
+_OPTIONAL = {"textures": (), "stages": (), "uvs": None, "uvw": None, **advanced.OPTIONAL}
 
 
 def _to_plain(obj):
@@ -578,7 +592,9 @@ def _from_plain(cls, data, path):
     kwargs = {}
     for name, value in data.items():
         sub = f"{path}.{name}" if path else name
-        if name in _NESTED and cls is not Scene or (cls is Scene and name in ("target", "passes", "nodes", "textures")):
+        if name in advanced.OPTIONAL and value is None:
+            pass
+        elif name in _NESTED and cls is not Scene or (cls is Scene and name in ("target", "passes", "nodes", "textures")):
             kind, many = _NESTED[name]
             if many:
                 if not isinstance(value, list):
@@ -586,7 +602,7 @@ def _from_plain(cls, data, path):
                 value = tuple(_from_plain(kind, v, f"{sub}[{i}]") for i, v in enumerate(value))
             else:
                 value = _from_plain(kind, value, sub)
-        elif name in ("node", "clear", "children", "size", "wrap") and isinstance(value, list):
+        elif name in ("node", "clear", "children", "size", "wrap", "thresholds") and isinstance(value, list):
             value = tuple(value)
         kwargs[name] = value
     if cls is Scene:

@@ -58,7 +58,7 @@ class UnknownFeature(LookupError):
 
 # The families in catalogue order: each is a package conformance.features.FAMILY whose FEATURES
 # table lists its features in order.
-FAMILIES = ("core", "robust", "texture", "fragment")
+FAMILIES = ("core", "robust", "texture", "fragment", "advanced")
 
 _REGISTRY: dict = {}
 

@@ -1,0 +1,247 @@
+"""The advanced family's scene fields (docs/spec.md, "Bump mapping" and "Level of detail"):
+plain data, validated on construction like the rest of the contract, all defaulted so that
+scene files written before them still load and hash as they did.
+
+* `Bump` (a draw's `bump`): the draw is a parametric surface S(u, v) (plane, sphere, torus),
+  each vertex carrying its (u, v) in `mesh.uvs`; a closed-form height b(u, v) perturbs the shading normal by
+  its partial derivatives (the lecture's N' = N − (∂b/∂u·U + ∂b/∂v·V)/|N|).
+* `Lod` (a draw's `lod`): coarser prepared levels of the draw's mesh and the rule that picks
+  one (distance or projected size against thresholds); `Scene.lod_budget` caps the triangles
+  of the whole scene.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+ENV_MAPPINGS = ("sphere", "cube")
+HEIGHTS = ("sines", "ridges", "texture")  # A·sin(2π fu u)·sin(2π fv v),  A·sin(2π (fu u + fv v)),
+                                          # A·(red of the bilinear interpolant of `texture`)
+SURFACES = ("plane", "sphere", "torus")
+LOD_RULES = ("distance", "size")
+MAX_LOD_LEVELS = 8
+MAX_FREQUENCY = 16.0
+MAX_UV = 16.0
+MAX_LOD_BUDGET = 1 << 24
+MAX_ENV_SIDE = 256           # environment maps are looked up at level 0; keeps the kernels' inputs small
+# Fields left out of a scene's JSON while they hold their default (None), so that every
+# scene written before them keeps its text and its content hash (scene._OPTIONAL).
+OPTIONAL = {"bump": None, "lod": None, "lod_budget": None, "envmap": None, "program": None}
+PROGRAMS = ("seed",)
+
+
+def _errors():
+    from . import scene as s       # the field checkers live with the core contract
+    return s
+
+
+@dataclass(frozen=True, eq=False)
+class Bump:
+    """Bump mapping of a parametric surface (docs/spec.md, "Bump mapping").
+
+    The mesh's `uvs` are each vertex's surface parameters; height: the closed-form b(u, v), with
+    amplitude A and frequency (fu, fv); surface: which S(u, v) the mesh approximates, with
+    size: plane (half-width, half-height), sphere (radius, unused), torus (R, r).
+    """
+    height: str = "sines"
+    amplitude: float = 0.05
+    frequency: Any = (2.0, 2.0)
+    surface: str = "plane"
+    size: Any = (1.0, 1.0)
+    texture: Any = None
+
+    def _validate(self, path):
+        s = _errors()
+        s._choice(f"{path}.height", self.height, HEIGHTS)
+        if (self.height == "texture") != (self.texture is not None):
+            raise s.SceneError(f"{path}.texture", "a height texture is named exactly when height is 'texture'")
+        s._choice(f"{path}.surface", self.surface, SURFACES)
+        object.__setattr__(self, "amplitude", s._float(f"{path}.amplitude", self.amplitude, 0.0, 1.0))
+        freq = s._array(f"{path}.frequency", self.frequency, shape=(2,), limit=MAX_FREQUENCY)
+        if (freq < 0).any():
+            raise s.SceneError(f"{path}.frequency", "components must be >= 0")
+        object.__setattr__(self, "frequency", freq)
+        size = s._array(f"{path}.size", self.size, shape=(2,), limit=1e3)
+        if not (size > 0).all():
+            raise s.SceneError(f"{path}.size", "components must be > 0")
+        object.__setattr__(self, "size", size)
+
+
+@dataclass(frozen=True, eq=False)
+class Lod:
+    """Prepared levels of detail of a draw (docs/spec.md, "Level of detail").
+
+    levels: the coarser meshes, level 1, 2, … (the draw's own mesh is level 0, the finest);
+    rule 'distance': level = how many thresholds the distance |c_view| of `center` exceeds;
+    rule 'size': level = how many thresholds the projected radius (pixels) falls below.
+    thresholds: strictly increasing, one per coarser level; radius: view-space units.
+    """
+    levels: tuple = ()
+    rule: str = "distance"
+    thresholds: tuple = ()
+    center: Any = (0.0, 0.0, 0.0)
+    radius: float = 1.0
+
+    def _validate(self, path, lit: bool):
+        s = _errors()
+        levels = s._tuple_of(f"{path}.levels", self.levels, s.Mesh)
+        if not 1 <= len(levels) <= MAX_LOD_LEVELS:
+            raise s.SceneError(f"{path}.levels", f"{len(levels)} levels is outside [1, {MAX_LOD_LEVELS}]")
+        for i, m in enumerate(levels):
+            m._validate(f"{path}.levels[{i}]")
+            if lit and m.normals is None:
+                raise s.SceneError(f"{path}.levels[{i}].normals", "required for lit shading")
+        object.__setattr__(self, "levels", levels)
+        s._choice(f"{path}.rule", self.rule, LOD_RULES)
+        raw = s._tuple_of(f"{path}.thresholds", self.thresholds, (int, float))
+        th = tuple(s._float(f"{path}.thresholds[{i}]", v, 0.0, 1e12) for i, v in enumerate(raw))
+        if len(th) != len(levels):
+            raise s.SceneError(f"{path}.thresholds", f"{len(th)} thresholds for {len(levels)} coarser levels")
+        if any(b <= a for a, b in zip(th, th[1:])):
+            raise s.SceneError(f"{path}.thresholds", f"must increase strictly, got {list(th)}")
+        object.__setattr__(self, "thresholds", th)
+        object.__setattr__(self, "center", s._array(f"{path}.center", self.center, shape=(3,)))
+        object.__setattr__(self, "radius", s._float(f"{path}.radius", self.radius, 0.0, 1e12))
+
+
+@dataclass(frozen=True, eq=False)
+class Envmap:
+    """Environment mapping (docs/spec.md, "Environment mapping"): the fragment's colour is
+    C · env(R), R the eye-space reflection, looked up in `texture` (a 2d sphere map or a cube
+    texture of Scene.textures) with bilinear filtering, clamped to the edge, level 0.
+
+    bump_texture (envmap.bump, sphere maps only): a 2d texture read at mesh.uvs whose red and green
+    give (du, dv) = 2·texel − 1; the sphere-map coordinates move by bump_matrix · (du, dv).
+    """
+    texture: str = ""
+    mapping: str = "sphere"
+    bump_texture: Any = None
+    bump_matrix: Any = ((1.0, 0.0), (0.0, 1.0))
+
+    def _validate(self, path):
+        s = _errors()
+        if not isinstance(self.texture, str) or not self.texture:
+            raise s.SceneError(f"{path}.texture", "an environment map must name a texture")
+        s._choice(f"{path}.mapping", self.mapping, ENV_MAPPINGS)
+        if self.bump_texture is not None:
+            if not isinstance(self.bump_texture, str) or not self.bump_texture:
+                raise s.SceneError(f"{path}.bump_texture", f"expected a texture name, got {s._short(self.bump_texture)}")
+            if self.mapping != "sphere":
+                raise s.SceneError(f"{path}.bump_texture", "environment-map bump mapping offsets sphere-map coordinates")
+        object.__setattr__(self, "bump_matrix", s._array(f"{path}.bump_matrix", self.bump_matrix,
+                                                         shape=(2, 2), limit=16.0))
+
+
+@dataclass(frozen=True, eq=False)
+class Program:
+    """A shader program in place of the fixed-function shading (docs/spec.md, "The lecture's
+    program"): `seed` is the lecture's example — per-vertex view-space Phong with exponent 8,
+    then texture(uv) · diffuse + specular per pixel, `texture` sampled trilinearly."""
+    name: str = "seed"
+    texture: str = ""
+
+    def _validate(self, path):
+        s = _errors()
+        s._choice(f"{path}.name", self.name, PROGRAMS)
+        if not isinstance(self.texture, str) or not self.texture:
+            raise s.SceneError(f"{path}.texture", "the program samples a texture: name one")
+
+
+def validate_program(draw, pas, path: str, textures: dict) -> None:
+    """A draw's program against the scene's textures and its pass's lights."""
+    if draw.program is None:
+        return
+    s = _errors()
+    tex = textures.get(draw.program.texture)
+    if tex is None or tex.kind != "2d" or tex.procedural:
+        raise s.SceneError(f"{path}.program.texture", f"{draw.program.texture!r} is not a 2d texture with texels "
+                           f"(textures: {', '.join(sorted(textures)) or 'none defined'})")
+    if max(tex.size) > MAX_ENV_SIDE:
+        raise s.SceneError(f"{path}.program.texture", f"texture larger than {MAX_ENV_SIDE} texels")
+    if not pas.lights or pas.lights[0].type != "directional":
+        raise s.SceneError(f"{path}.program", "the lecture's program lights by the pass's first light, "
+                           "which must be directional")
+
+
+def validate_bump_texture(draw, path: str, textures: dict) -> None:
+    """A bump map's height texture against the scene's textures."""
+    if draw.bump is None or draw.bump.texture is None:
+        return
+    s = _errors()
+    tex = textures.get(draw.bump.texture)
+    if tex is None or tex.kind != "2d" or tex.procedural or max(tex.size) > MAX_ENV_SIDE:
+        raise s.SceneError(f"{path}.bump.texture", f"{draw.bump.texture!r} is not a 2d texture with texels of at "
+                           f"most {MAX_ENV_SIDE} per side (textures: {', '.join(sorted(textures)) or 'none defined'})")
+
+
+def validate_envmap(draw, path: str, textures: dict) -> None:
+    """A draw's envmap against the scene's textures (called once those are known)."""
+    if draw.envmap is None:
+        return
+    s = _errors()
+    env = draw.envmap
+    want = "2d" if env.mapping == "sphere" else "cube"
+    for field_name, name, kind in (("texture", env.texture, want), ("bump_texture", env.bump_texture, "2d")):
+        if name is None:
+            continue
+        tex = textures.get(name)
+        if tex is None:
+            raise s.SceneError(f"{path}.envmap.{field_name}", f"unknown texture {name!r} "
+                               f"(textures: {', '.join(sorted(textures)) or 'none defined'})")
+        if tex.kind != kind or tex.procedural:
+            raise s.SceneError(f"{path}.envmap.{field_name}", f"texture {name!r} is not a {kind} texture with texels")
+        if max(tex.size) > MAX_ENV_SIDE:
+            raise s.SceneError(f"{path}.envmap.{field_name}", f"texture {name!r} is larger than {MAX_ENV_SIDE} texels")
+
+
+def validate_draw(draw, path: str) -> None:
+    """The advanced fields of one draw: their own checks and how they combine with the rest."""
+    s = _errors()
+    if draw.bump is not None:
+        if not isinstance(draw.bump, Bump):
+            raise s.SceneError(f"{path}.bump", f"expected a bump object, got {s._short(draw.bump)}")
+        if draw.shading != "phong":
+            raise s.SceneError(f"{path}.bump", f"needs 'phong' shading (per-sample normals), got {draw.shading!r}")
+        if draw.mesh.uvs is None:
+            raise s.SceneError(f"{path}.mesh.uvs", "required for a bump map: the (u, v) of each vertex")
+        if np.abs(draw.mesh.uvs).max(initial=0.0) > MAX_UV:
+            raise s.SceneError(f"{path}.mesh.uvs", f"a bump map's (u, v) must lie within ±{MAX_UV:g}")
+        draw.bump._validate(f"{path}.bump")
+    if draw.lod is not None:
+        if not isinstance(draw.lod, Lod):
+            raise s.SceneError(f"{path}.lod", f"expected a lod object, got {s._short(draw.lod)}")
+        if draw.bump is not None:
+            raise s.SceneError(f"{path}.lod", "a draw has levels of detail or a bump map, not both")
+        draw.lod._validate(f"{path}.lod", draw.shading != "unlit")
+    if draw.program is not None:
+        if not isinstance(draw.program, Program):
+            raise s.SceneError(f"{path}.program", f"expected a program object, got {s._short(draw.program)}")
+        draw.program._validate(f"{path}.program")
+        if draw.shading != "gouraud":
+            raise s.SceneError(f"{path}.program", f"the lecture's program lights vertices: needs 'gouraud' "
+                               f"shading, got {draw.shading!r}")
+        if draw.mesh.uvs is None:
+            raise s.SceneError(f"{path}.mesh.uvs", "required by the program's texture lookup")
+        if draw.bump is not None or draw.lod is not None or draw.envmap is not None or draw.stages:
+            raise s.SceneError(f"{path}.program", "a programmed draw has no bump map, levels, environment map "
+                               "or texture stages")
+    if draw.envmap is not None:
+        if not isinstance(draw.envmap, Envmap):
+            raise s.SceneError(f"{path}.envmap", f"expected an envmap object, got {s._short(draw.envmap)}")
+        if draw.shading != "phong":
+            raise s.SceneError(f"{path}.envmap", f"needs 'phong' shading (per-sample normals), got {draw.shading!r}")
+        if draw.bump is not None or draw.lod is not None or draw.stages:
+            raise s.SceneError(f"{path}.envmap", "an environment-mapped draw has no bump map, levels or texture stages")
+        draw.envmap._validate(f"{path}.envmap")
+        if draw.envmap.bump_texture is not None and draw.mesh.uvs is None:
+            raise s.SceneError(f"{path}.mesh.uvs", "required for environment-map bump mapping")
+
+
+def validate_budget(value) -> Any:
+    """Scene.lod_budget: None (no budget) or a triangle count."""
+    if value is None:
+        return None
+    return _errors()._int("lod_budget", value, 0, MAX_LOD_BUDGET)
+
