@@ -7,7 +7,7 @@ each feature with its § citation, directed cases, hypothesis strategy and judgi
     policies.py      the judging policies features choose from
 
 Ids are a contract: the CLI, results and reports use them. docs/lecture.md lists every id by §
-section, the planned families' ids included. The catalogue builds scenes and nothing else: it
+section. The catalogue builds scenes and nothing else: it
 imports the contract and the judge's Policy, never a renderer (docs/architecture.md).
 """
 from __future__ import annotations
