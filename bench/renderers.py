@@ -1,57 +1,82 @@
-"""Renderers on the same scene in the same run, as ratios: numba vs llvmpipe (and the reference).
+"""Renderers on the same scenes in the same run, as ratios: numba vs llvmpipe and softpipe.
 
-    python bench/renderers.py [--size 64] [--triangles 50] [--repeat 100]
+    python -m bench.renderers [--size 64] [--triangles 50] [--repeat 100]   (one scene, + reference)
 
-Machines here are shared and noisy, so only ratios measured together mean anything. Each
-backend renders in its own worker process, exactly as in a conformance run; the time is the
-worker's own render time (no IPC), median over the repeats, after one warm-up render.
+Each backend renders in its own worker process, exactly as in a conformance run, started once
+for all the scenes; the time is the worker's own render time (no IPC), the median over the
+repeats after one warm-up render. llvmpipe and numba get the same thread count
+(LP_NUM_THREADS, NUMBA_NUM_THREADS), set before the workers start.
 """
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import time
 
-import numpy as np
-
-from conformance.contract import geometry as g
 from conformance.contract.precision import Precision
-from conformance.contract.scene import Draw, Light, Material, Mesh, Pass, Scene, Target
 from conformance.harness.worker import BackendWorker, WorkerUnavailable
 
+from .scenes import scene
 
-def scene(size: int, triangles: int, seed: int = 1) -> Scene:
-    """Overlapping lit triangles of every shading mode in front of a perspective camera."""
-    rng = np.random.default_rng(seed)
-    shadings = ("unlit", "flat", "gouraud", "phong")
-    draws = []
-    for k, shading in enumerate(shadings):
-        count = max(1, triangles // len(shadings))
-        centre = rng.uniform(-1.5, 1.5, (count, 1, 3))
-        centre[..., 2] = rng.uniform(2.0, 4.0, (count, 1))
-        pos = (centre + rng.normal(scale=0.4, size=(count, 3, 3))).reshape(-1, 3)
-        nrm = rng.normal(size=pos.shape)
-        col = rng.uniform(0.2, 1.0, (pos.shape[0], 4))
-        col[:, 3] = 1.0
-        draws.append(Draw(mesh=Mesh(positions=pos, normals=nrm, colors=col), shading=shading,
-                          material=Material(ks=0.5)))
-    lights = (Light(direction=(0.3, -0.5, 1.0)), Light(type="point", position=(1, 1, 0)))
-    return Scene(target=Target(size, size),
-                 passes=(Pass(projection=g.perspective(1.0, 1.0, 0.5, 10.0), draws=tuple(draws), lights=lights),))
+COLUMNS = (("numba", "numba", {}), ("llvmpipe", "moderngl", {"driver": "llvmpipe"}),
+           ("softpipe", "moderngl", {"driver": "softpipe"}))
 
 
-def time_backend(spec, options, sc, repeat):
-    worker = BackendWorker(spec, options)
-    try:
-        worker.start()
-    except WorkerUnavailable as exc:
-        return None, str(exc)
-    try:
-        worker.render(sc)
-        times = [worker.render(sc).seconds for _ in range(repeat)]
-    finally:
-        worker.close()
-    return statistics.median(times), worker.hello.describe.get("renderer", spec)
+def set_threads(threads: int) -> None:
+    """The same thread count for every renderer (read by the workers when they start)."""
+    os.environ["NUMBA_NUM_THREADS"] = str(threads)
+    os.environ["LP_NUM_THREADS"] = str(threads)
+
+
+def _median_time(render, repeat: int, budget_s: float) -> float:
+    """Median of up to `repeat` renders (at least one), stopping once budget_s is spent."""
+    times, spent = [], 0.0
+    while len(times) < repeat and (not times or spent < budget_s):
+        seconds = render()
+        times.append(seconds)
+        spent += seconds
+    return statistics.median(times)
+
+
+def time_columns(scenes: list, repeat: int, budget_s: float, columns=COLUMNS,
+                 skip=lambda label, sc: False) -> dict:
+    """{label: {"renderer": str, "seconds": [per scene or None], "unavailable": str}}."""
+    out = {}
+    for label, spec, options in columns:
+        worker = BackendWorker(spec, options, timeout_s=600)
+        try:
+            worker.start()
+        except WorkerUnavailable as exc:
+            out[label] = {"renderer": None, "unavailable": str(exc), "seconds": [None] * len(scenes)}
+            continue
+        seconds = []
+        try:
+            for sc in scenes:
+                if skip(label, sc):
+                    seconds.append(None)
+                    continue
+                first = worker.render(sc)
+                if first.kind != "ok":
+                    raise RuntimeError(f"{label}: {first.kind}: {first.detail}")
+                seconds.append(_median_time(lambda: worker.render(sc).seconds, repeat, budget_s))
+        finally:
+            worker.close()
+        out[label] = {"renderer": worker.hello.describe.get("renderer", spec), "unavailable": "",
+                      "seconds": seconds}
+    return out
+
+
+def time_reference(sc, repeat: int, budget_s: float) -> float:
+    """Warm time of the reference (in this process: it is what a run uses), after one render."""
+    import reference
+
+    def once():
+        t0 = time.perf_counter()
+        reference.render(sc, Precision())
+        return time.perf_counter() - t0
+    once()
+    return _median_time(once, repeat, budget_s)
 
 
 def main(argv=None):
@@ -59,23 +84,19 @@ def main(argv=None):
     ap.add_argument("--size", type=int, default=64)
     ap.add_argument("--triangles", type=int, default=50)
     ap.add_argument("--repeat", type=int, default=100)
+    ap.add_argument("--threads", type=int, default=os.cpu_count())
     args = ap.parse_args(argv)
+    set_threads(args.threads)
     sc = scene(args.size, args.triangles)
     timings = {}
-    for label, spec, options in (("numba", "numba", {}), ("llvmpipe", "moderngl", {"driver": "llvmpipe"}),
-                                 ("softpipe", "moderngl", {"driver": "softpipe"})):
-        seconds, who = time_backend(spec, options, sc, args.repeat)
+    for label, col in time_columns([sc], args.repeat, 10.0).items():
+        seconds = col["seconds"][0]
         timings[label] = seconds
-        print(f"{label:10} {'unavailable: ' + who if seconds is None else f'{seconds * 1e3:8.3f} ms  ({who})'}")
-    import reference
-    reference.render(sc, Precision())
-    ref = []
-    for _ in range(max(3, args.repeat // 20)):
-        t0 = time.perf_counter()
-        reference.render(sc, Precision())
-        ref.append(time.perf_counter() - t0)
-    timings["reference"] = statistics.median(ref)
-    print(f"{'reference':10} {timings['reference'] * 1e3:8.3f} ms  (float64 JAX, 11 candidates, with sensitivity)")
+        what = (f"unavailable: {col['unavailable']}" if seconds is None
+                else f"{seconds * 1e3:8.3f} ms  ({col['renderer']})")
+        print(f"{label:10} {what}")
+    timings["reference"] = time_reference(sc, max(3, args.repeat // 20), 30.0)
+    print(f"{'reference':10} {timings['reference'] * 1e3:8.3f} ms  (float64 JAX, with candidates and sensitivity)")
     base = timings["numba"]
     if base:
         print(f"\n{args.size}x{args.size}, {args.triangles} triangles; time relative to numba (same run):")
