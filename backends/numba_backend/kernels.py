@@ -497,6 +497,49 @@ def depth_pass(func, incoming, stored):
     return False
 
 
+@njit(cache=True, inline="always")
+def row_span(i0, i1, r0, r1, r2, sx0, sx1, sx2, th0, th1, th2):
+    """The columns lo..hi of [i0, i1] where all three edges, E = r + sx·(i − i0), reach their
+    thresholds: exact integer bounds, so the row's samples outside the triangle cost nothing."""
+    lo = i0
+    hi = i1
+    for r, sx, th in ((r0, sx0, th0), (r1, sx1, th1), (r2, sx2, th2)):
+        if sx > 0:
+            lo = max(lo, i0 - ((r - th) // sx))          # i0 + ceil((th − r)/sx)
+        elif sx < 0:
+            hi = min(hi, i0 + ((r - th) // -sx))         # i0 + floor((r − th)/−sx)
+        elif r < th:
+            return i0, i0 - 1
+    return lo, hi
+
+
+@njit(cache=True)
+def tile_max_depth(depth, tx, ty, ws, hs):
+    """The largest stored depth of one tile (its samples inside the target)."""
+    m = -np.inf
+    for j in range(ty * TILE, min(ty * TILE + TILE, hs)):
+        for i in range(tx * TILE, min(tx * TILE + TILE, ws)):
+            if depth[j, i] > m:
+                m = depth[j, i]
+    return m
+
+
+@njit(cache=True)
+def depth_lower_bound(z0, z1, z2, depth_kind, dscale):
+    """A stored-depth value that no sample of the triangle goes below: its smallest vertex z
+    less a margin far above the float32 error of z0 + l1·(z1 − z0) + l2·(z2 − z0) with
+    l_i ≥ 0 (inside the triangle), then clamped and quantised as the samples are (monotone).
+    """
+    z0 = np.float64(z0)
+    z1 = np.float64(z1)
+    z2 = np.float64(z2)
+    lo = min(z0, min(z1, z2)) - 2.0 ** -18 * (abs(z0) + abs(z1 - z0) + abs(z2 - z0))
+    lo = min(max(lo, 0.0), 1.0)
+    if depth_kind == 3:
+        return lo
+    return np.float64(round_half_up(lo * dscale))
+
+
 @njit(cache=True, parallel=True)
 def rasterize(ws, hs, ea, eb, ec, eth, area, bbox, tz, tiw, tvar, tflat, tdraw,
               start, idx, dint, dmat, lights, color, depth, color8,
@@ -506,6 +549,12 @@ def rasterize(ws, hs, ea, eb, ec, eth, area, bbox, tz, tiw, tvar, tflat, tdraw,
     The planted bugs among the arguments (all 0 when correct): affine (attributes interpolated
     in screen space), renorm = 0 (Phong normal not renormalised), truncate (RGBA8 by floor, not
     round), persp_depth (z/w interpolated perspective-correctly), spec_mode (see shade).
+
+    Before a triangle's samples in a tile, a bound on its depth against the tile's largest
+    stored depth skips the tile when no sample could pass a less/lequal/equal test (exact: a
+    fragment that fails the depth test changes nothing; a later stencil or occlusion count
+    that sees depth-failed fragments must turn this off). Each row walks only the columns
+    inside all three edges (row_span, exact integers).
 
     dint rows: [depth test (already false without a depth buffer), func, write, shading].
     color holds the stored values (0..255 for rgba8, float for rgba32f); depth the stored
@@ -526,6 +575,8 @@ def rasterize(ws, hs, ea, eb, ec, eth, area, bbox, tz, tiw, tvar, tflat, tdraw,
         tx = tile % ntx
         ty = tile // ntx
         cval = np.empty(4, np.float32)
+        hz = 0.0                     # the largest depth stored in the tile (valid unless hz_dirty)
+        hz_dirty = True
         for k in range(start[tile], start[tile + 1]):
             t = idx[k]
             i0 = max(bbox[t, 0], tx * TILE)
@@ -555,11 +606,20 @@ def rasterize(ws, hs, ea, eb, ec, eth, area, bbox, tz, tiw, tvar, tflat, tdraw,
             dz1 = tz[t, 1] - z0
             dz2 = tz[t, 2] - z0
             iw0 = tiw[t, 0]; iw1 = tiw[t, 1]; iw2 = tiw[t, 2]
+            if (dtest != 0 and depth_mode == 0 and persp_depth == 0 and 1 <= dfunc <= 3
+                    and th0 >= 0 and th1 >= 0 and th2 >= 0):
+                if hz_dirty:
+                    hz = tile_max_depth(depth, tx, ty, ws, hs)
+                    hz_dirty = False
+                ql = depth_lower_bound(z0, tz[t, 1], tz[t, 2], depth_kind, dscale)
+                if ql > hz or (dfunc == 1 and ql >= hz):
+                    continue                 # no sample of this tile can pass: nothing to do
             for j in range(j0, j1 + 1):
-                e0 = r0
-                e1 = r1
-                e2 = r2
-                for i in range(i0, i1 + 1):
+                lo, hi = row_span(i0, i1, r0, r1, r2, sx0, sx1, sx2, th0, th1, th2)
+                e0 = r0 + sx0 * (lo - i0)
+                e1 = r1 + sx1 * (lo - i0)
+                e2 = r2 + sx2 * (lo - i0)
+                for i in range(lo, hi + 1):
                     if e0 >= th0 and e1 >= th1 and e2 >= th2:
                         l0 = np.float32(e0) * inva
                         l1 = np.float32(e1) * inva
@@ -587,6 +647,7 @@ def rasterize(ws, hs, ea, eb, ec, eth, area, bbox, tz, tiw, tvar, tflat, tdraw,
                         if passed:
                             if dtest != 0 and dwrite != 0:
                                 depth[j, i] = q
+                                hz_dirty = True
                             if shading == 1:
                                 for c in range(4):
                                     cval[c] = tflat[t, c]
