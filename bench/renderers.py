@@ -1,9 +1,10 @@
 """Renderers on the same scenes in the same run, as ratios: numba vs llvmpipe and softpipe.
 
-    python -m bench.renderers [--size 64] [--triangles 50] [--repeat 100]   (one scene, + reference)
+    python -m bench.renderers [--size 64] [--triangles 50] [--repeat 100] [--no-reference]
 
 Each backend renders in its own worker process, exactly as in a conformance run, started once
-for all the scenes; the time is the worker's own render time (no IPC), the median over the
+for all the scenes; the time is the backend's own render() time as its frame reports it (no
+IPC, no scene parsing; the worker's time where a backend reports none), the median over the
 repeats after one warm-up render. llvmpipe and numba get the same thread count
 (LP_NUM_THREADS, NUMBA_NUM_THREADS), set before the workers start.
 """
@@ -27,6 +28,17 @@ def set_threads(threads: int) -> None:
     """The same thread count for every renderer (read by the workers when they start)."""
     os.environ["NUMBA_NUM_THREADS"] = str(threads)
     os.environ["LP_NUM_THREADS"] = str(threads)
+
+
+def render_seconds(outcome) -> float:
+    """The backend's own time for one render: numba's info.seconds.total, moderngl's
+    info.render_ms, else the worker's time (which also parses the scene)."""
+    info = getattr(outcome.frame, "info", None) or {}
+    if isinstance(info.get("seconds"), dict) and "total" in info["seconds"]:
+        return float(info["seconds"]["total"])
+    if "render_ms" in info:
+        return float(info["render_ms"]) / 1e3
+    return outcome.seconds
 
 
 def _median_time(render, repeat: int, budget_s: float) -> float:
@@ -59,7 +71,7 @@ def time_columns(scenes: list, repeat: int, budget_s: float, columns=COLUMNS,
                 first = worker.render(sc)
                 if first.kind != "ok":
                     raise RuntimeError(f"{label}: {first.kind}: {first.detail}")
-                seconds.append(_median_time(lambda: worker.render(sc).seconds, repeat, budget_s))
+                seconds.append(_median_time(lambda: render_seconds(worker.render(sc)), repeat, budget_s))
         finally:
             worker.close()
         out[label] = {"renderer": worker.hello.describe.get("renderer", spec), "unavailable": "",
@@ -85,6 +97,7 @@ def main(argv=None):
     ap.add_argument("--triangles", type=int, default=50)
     ap.add_argument("--repeat", type=int, default=100)
     ap.add_argument("--threads", type=int, default=os.cpu_count())
+    ap.add_argument("--no-reference", action="store_true", help="leave the reference out (minutes on big scenes)")
     args = ap.parse_args(argv)
     set_threads(args.threads)
     sc = scene(args.size, args.triangles)
@@ -95,8 +108,9 @@ def main(argv=None):
         what = (f"unavailable: {col['unavailable']}" if seconds is None
                 else f"{seconds * 1e3:8.3f} ms  ({col['renderer']})")
         print(f"{label:10} {what}")
-    timings["reference"] = time_reference(sc, max(3, args.repeat // 20), 30.0)
-    print(f"{'reference':10} {timings['reference'] * 1e3:8.3f} ms  (float64 JAX, with candidates and sensitivity)")
+    if not args.no_reference:
+        timings["reference"] = time_reference(sc, max(3, args.repeat // 20), 30.0)
+        print(f"{'reference':10} {timings['reference'] * 1e3:8.3f} ms  (float64 JAX, with candidates and sensitivity)")
     base = timings["numba"]
     if base:
         print(f"\n{args.size}x{args.size}, {args.triangles} triangles; time relative to numba (same run):")
