@@ -23,3 +23,18 @@ def rows_by_feature(summary) -> dict:
 @pytest.fixture
 def cli():
     return run_cli
+
+
+@pytest.fixture(autouse=True, scope="session")
+def _expectation_store(tmp_path_factory):
+    """The session's own expectation store (conformance.harness.expectation_store): tests
+    neither read what earlier runs left in ~/.cache nor write there."""
+    import os
+    from conformance.harness import expectation_store
+    previous = os.environ.get(expectation_store.ENV)
+    os.environ[expectation_store.ENV] = str(tmp_path_factory.mktemp("expectations"))
+    yield
+    if previous is None:
+        os.environ.pop(expectation_store.ENV, None)
+    else:
+        os.environ[expectation_store.ENV] = previous

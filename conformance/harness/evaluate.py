@@ -10,6 +10,7 @@ import traceback
 from dataclasses import dataclass, field
 
 from conformance.contract.precision import Precision
+from conformance.harness import expectation_store
 from conformance.judge import drawn_pixels, judge, score
 
 FAILING = ("fail", "timeout", "crash", "error")
@@ -35,11 +36,13 @@ class Example:
 
 
 class ReferenceCache:
-    """Expectations by (scene hash, declared precision): backends with equal precision share one."""
+    """Expectations by (scene hash, declared precision): backends with equal precision share one.
+    Behind the in-memory cache, the on-disk store (expectation_store) keeps them across runs."""
 
-    def __init__(self, limit: int = 256):
+    def __init__(self, limit: int = 256, store="default"):
         self._items: dict = {}
         self.limit = limit
+        self.store = expectation_store.default_store() if store == "default" else store
 
     def get(self, scene, precision: Precision):
         from reference import render
@@ -47,7 +50,12 @@ class ReferenceCache:
         if key not in self._items:
             if len(self._items) >= self.limit:
                 self._items.pop(next(iter(self._items)))
-            self._items[key] = render(scene, precision)
+            found = self.store.load(scene, precision) if self.store else None
+            if found is None:
+                found = render(scene, precision)
+                if self.store:
+                    self.store.save(scene, precision, found)
+            self._items[key] = found
         return self._items[key]
 
 
