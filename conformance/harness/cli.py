@@ -85,6 +85,8 @@ def build_parser() -> argparse.ArgumentParser:
                      help="rerun a failing example up to K times; a changed verdict is a flake")
     run.add_argument("--shard", type=_shard, default=(1, 1), metavar="I/N",
                      help="run only shard I of N (feature × backend cells split deterministically)")
+    run.add_argument("--jobs", type=_positive(int, 1), default=1, metavar="N",
+                     help="run as N shard processes side by side on this machine, then merge (default 1)")
     run.add_argument("--resume", default=None, metavar="DIR",
                      help="finish an interrupted run in DIR with its recorded settings")
     run.add_argument("--expectations", default=None, help="TOML baseline of known failures (docs/expectations.md)")
@@ -205,12 +207,19 @@ def cmd_run(args) -> int:
     if args.resume:
         if args.overwrite:
             raise UsageError("--overwrite and --resume: choose one (replace the run, or finish it)")
+        if args.jobs > 1:
+            raise UsageError("--jobs and --resume: a resumed run continues in one process")
         return _resume(Path(args.resume), exp, args)
     classes = _backend_classes(args.backend)
     feats = _features(args.features)
     drivers = _drivers(args.driver)
     _columns(classes, drivers)
     out = _fresh_out(Path(args.out), args.overwrite)
+    if args.jobs > 1:
+        if args.shard != (1, 1):
+            raise UsageError("--jobs and --shard: choose one (--jobs shards this machine's run itself)")
+        from conformance.harness import parallel
+        return _report_run(parallel.run_jobs(args, out, args.jobs, exp), out, args)
     cfg = runner.RunConfig(backends=list(classes), features=feats, out=out, drivers=drivers,
                            examples=args.examples, seed=args.seed, size=args.size, timeout_s=args.timeout,
                            memory_limit_mb=args.memory_limit, shrink=not args.no_shrink,
