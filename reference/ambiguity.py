@@ -48,6 +48,8 @@ def depth_tolerance(depth: np.ndarray, sensitivity: np.ndarray, fmt: str, precis
 
 def disagreement(candidates: np.ndarray, tolerance: np.ndarray) -> np.ndarray:
     """(H, W) True where some candidate differs from candidate 0 by more than the tolerance."""
-    diff = np.abs(candidates - candidates[:1]) > tolerance[None]
+    diff = candidates[1:] - candidates[:1]            # candidate 0 never differs from itself
+    np.abs(diff, out=diff)
+    diff = diff > tolerance[None]
     axes = tuple(range(3, diff.ndim))
     return np.any(np.any(diff, axis=axes) if axes else diff, axis=0)

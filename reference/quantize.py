@@ -45,8 +45,12 @@ def depth_step(xp, d, fmt: str):
 def quantize_color(c: np.ndarray, fmt: str) -> np.ndarray:
     """rgba8: round(c·255)/255 (halves up); rgba32f: nearest float32. Values clamped to [0, 1]."""
     c = np.clip(c, 0.0, 1.0)
-    if fmt == "rgba8":
-        return np.floor(c * 255.0 + 0.5) / 255.0
+    if fmt == "rgba8":                   # in place: the same operations, no temporaries
+        c *= 255.0
+        c += 0.5
+        np.floor(c, out=c)
+        c /= 255.0
+        return c
     return c.astype(np.float32).astype(np.float64)
 
 

@@ -87,10 +87,11 @@ def render(scene: Scene, precision: Precision | None = None) -> Expectation:
     size = bucket(max(len(i) for i in keep))
 
     Kc = ambiguity.N_CANDIDATES
-    color_s = np.empty((Kc, Hs + th, Ws + tw, 4))
-    depth_s = np.empty((Kc, Hs + th, Ws + tw))
-    sens_cs = np.empty((1, Hs + th, Ws + tw, 4))
-    sens_ds = np.empty((1, Hs + th, Ws + tw))
+    Hp, Wp = -(-Hs // th) * th, -(-Ws // tw) * tw          # whole tiles, no more
+    color_s = np.empty((Kc, Hp, Wp, 4))
+    depth_s = np.empty((Kc, Hp, Wp))
+    sens_cs = np.empty((1, Hp, Wp, 4))
+    sens_ds = np.empty((1, Hp, Wp))
     for (y0, x0), index in zip(tiles, keep):
         rows = pad_rows(table, index, size)
         out = raster.tile_program(rows, dict(env, x0=np.float64(x0), y0=np.float64(y0)), th=th, tw=tw)
@@ -103,6 +104,8 @@ def render(scene: Scene, precision: Precision | None = None) -> Expectation:
 
     def resolve(a):                      # box filter over each pixel's k×k samples
         a = a[:, :Hs, :Ws]
+        if k == 1:                       # one sample per pixel: the mean of one value is it
+            return np.ascontiguousarray(a)
         shape = a.shape[:1] + (H, k, W, k) + a.shape[3:]
         return a.reshape(shape).mean(axis=(2, 4))
 
