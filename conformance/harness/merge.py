@@ -19,7 +19,8 @@ class MergeError(ValueError):
     """Folders that cannot be merged; the message names the folder and why."""
 
 
-def merge(dirs: list, out: Path, expectations=None) -> dict:
+def merge(dirs: list, out: Path, expectations=None, run_update: dict | None = None) -> dict:
+    """run_update: fields that replace the merged run.json's (`--jobs` gives its wall time)."""
     from conformance.harness.runner import finish
     if out.exists() and any(out.iterdir()):
         raise MergeError(f"--out: {out} is not empty")
@@ -54,7 +55,7 @@ def merge(dirs: list, out: Path, expectations=None) -> dict:
     writer.close()
     for cell in seen_cells:
         schema.mark_cell_done(out, list(cell))
-    schema.write_json_atomic(out / schema.RUN, _merged_run(runs, dirs))
+    schema.write_json_atomic(out / schema.RUN, dict(_merged_run(runs, dirs), **(run_update or {})))
     return finish(out, expectations)
 
 

@@ -15,7 +15,6 @@ import time
 from pathlib import Path
 
 from conformance.harness import merge
-from conformance.results import schema
 
 
 def shard_argv(args, index: int, jobs: int, out: Path) -> list:
@@ -57,10 +56,8 @@ def run_jobs(args, out: Path, jobs: int, expectations=None) -> dict:
                 proc.kill()
     if failed:
         raise RuntimeError("; ".join(failed))
-    merge.merge(dirs, out)
+    summary = merge.merge(dirs, out, expectations,
+                          run_update={"duration_s": round(time.time() - started, 3), "jobs": jobs,
+                                      "argv": sys.argv[1:]})
     shutil.rmtree(scratch, ignore_errors=True)
-    run = schema.read_run(out)
-    run.update(duration_s=round(time.time() - started, 3), jobs=jobs, argv=sys.argv[1:])
-    schema.write_json_atomic(out / schema.RUN, run)
-    from conformance.harness.runner import finish
-    return finish(out, expectations)
+    return summary
