@@ -6,6 +6,7 @@ import pytest
 from tests.conftest import load_summary, run_cli
 
 ARGS = ("run", "--backend", "numba", "--features", "mesh.triangles,depth.test,raster.coverage",
+        "--cases", "mesh.*/*,depth.test/*,raster.coverage/shared_*,raster.coverage/search",
         "--examples", 2, "--seed", 4, "--size", 24, "--quiet")
 
 

@@ -19,10 +19,13 @@ from conformance.harness import merge
 
 def shard_argv(args, index: int, jobs: int, out: Path) -> list:
     """The `conformance run` command of one shard: the run's own settings, quiet."""
-    argv = [sys.executable, "-m", "conformance", "run", "--backend", args.backend, "--features", args.features,
+    argv = [sys.executable, "-m", "conformance", "run", "--backend", args.backend,
             "--examples", str(args.examples), "--seed", str(args.seed), "--size", str(args.size),
             "--timeout", str(args.timeout), "--retries", str(args.retries),
             "--shard", f"{index}/{jobs}", "--out", str(out), "--quiet"]
+    for flag, value in (("--features", args.features), ("--cases", args.cases)):
+        if value is not None:
+            argv += [flag, value]
     if args.driver is not None:
         argv += ["--driver", args.driver]
     if args.memory_limit is not None:
