@@ -322,15 +322,17 @@ class NumbaBackend:
     @staticmethod
     def _read_back(tg, color, depth, color8, depth_kind, k) -> Frame:
         h, w = tg.height, tg.width
-        if k > 1:
+        if k == 1:
+            # rgba8 stores integers 0..255: a table look-up each gives (c / 255.0).astype(F32)
+            if color8:
+                c = np.empty_like(color)
+                K.rgba8_to_float(color, _RGBA8_TO_F32, c)
+            else:
+                c = color.copy()
+        else:
             c = color.astype(np.float64).reshape(h, k, w, k, 4).mean(axis=(1, 3))
-        else:
-            c = color.astype(np.float64)
-        if color8:
-            c = _round_half_up(c) if k > 1 else c   # the resolve writes RGBA8 again
-            c = (c / 255.0).astype(F32)
-        else:
-            c = c.astype(F32)
+            # the resolve writes RGBA8 again
+            c = (_round_half_up(c) / 255.0).astype(F32) if color8 else c.astype(F32)
         dep = None
         if depth_kind:
             dv = depth / _DEPTH_SCALE[depth_kind] if depth_kind in _DEPTH_SCALE else depth.copy()
@@ -341,6 +343,9 @@ class NumbaBackend:
             # stencil operations are a later family: the buffer only ever holds its clear value
             stencil = np.full((h, w), tg.clear_stencil, np.uint8)
         return Frame(color=np.ascontiguousarray(c), depth=dep, stencil=stencil)
+
+
+_RGBA8_TO_F32 = (np.arange(256) / 255.0).astype(F32)     # what (c / 255.0).astype(F32) gives
 
 
 def _choose(name, value, allowed):
