@@ -1,8 +1,10 @@
 """The whole suite's throughput: judged examples per second per backend, and its JAX
-compilations, from a real `conformance run` (a subprocess, as a user runs it)."""
+compilations, from a real `conformance run` (a subprocess, as a user runs it) with an empty
+expectation store of its own, so every reference is rendered (what a first run pays)."""
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 import tempfile
@@ -17,8 +19,9 @@ def run_suite(backend: str, features: str, examples: int, size: int = 64, extra=
         out = Path(tmp) / "run"
         cmd = [sys.executable, "-m", "conformance", "run", "--backend", backend, "--features", features,
                "--examples", str(examples), "--size", str(size), "--out", str(out), "--quiet", *extra]
+        env = dict(os.environ, CONFORMANCE_EXPECTATION_CACHE=str(Path(tmp) / "expectations"))
         t0 = time.perf_counter()
-        proc = subprocess.run(cmd, capture_output=True, text=True)
+        proc = subprocess.run(cmd, capture_output=True, text=True, env=env)
         wall = time.perf_counter() - t0
         if proc.returncode not in (0, 1):           # 1: some row did not conform, still a run
             return {"backend": backend, "error": (proc.stderr or proc.stdout).strip()[-500:]}
