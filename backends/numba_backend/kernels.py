@@ -696,11 +696,12 @@ def rasterize(ws, hs, ea, eb, ec, eth, area, bbox, tz, tiw, tvar, tflat, tdraw,
 
 # ---------------------------------------------------------------- read-back
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def rgba8_to_float(color, lut, out):
-    """out = lut[color] per channel (color holds the stored integers 0..255): one parallel pass
-    over the target instead of numpy's float64 round trip."""
-    for j in prange(color.shape[0]):
+    """out = lut[color] per channel (color holds the stored integers 0..255): one pass over the
+    target instead of numpy's float64 round trip. Serial: it is memory-bound, and a parallel
+    region on a busy machine can wait a scheduler slice for its second thread."""
+    for j in range(color.shape[0]):
         for i in range(color.shape[1]):
             for c in range(4):
                 out[j, i, c] = lut[np.int64(color[j, i, c])]
