@@ -12,6 +12,11 @@ A case is a directed case, the search or the bias verdict of a cell (conformance
 its classname is the column's followed by the feature id, so the feature is the class and CI tools
 that ignore suite names still keep columns apart. A folder without records (a bare summary) gets
 one testcase per feature row, classname the column's, as before cases existed.
+
+A case judged under several profiles (--profile exact,gl) gets <properties> on its testcase,
+`profile.NAME` = that profile's verdict, and its reason starts "[exact fail · gl pass]"; the
+testcase's outcome is the primary (first) profile's.
+
 Mapping (docs/reports.md): fail, timeout, crash, unexpected-pass → <failure> (type = the status);
 error (the harness failed) → <error>; unsupported, skip → <skipped>; pass, warn, flake and
 expected-fail pass, the last three with a <system-out> note saying what was recorded.
@@ -24,6 +29,7 @@ from pathlib import Path
 
 from reports.html import _row_replay, feature_page_name
 from reports.load import load_results
+from reports.statuses import profile_verdicts, verdict_line
 from conformance.results.cases import record_case
 
 FAILURE = ("fail", "timeout", "crash", "unexpected-pass")
@@ -87,8 +93,14 @@ def _testcase(suite, cname: str, name: str, row: dict, seconds: float, metrics: 
     case = ET.SubElement(suite, "testcase", classname=cname, name=name, time=f"{seconds:.3f}")
     counts["tests"] += 1
     counts["time"] += seconds
+    if profile_verdicts(row):      # judged under several profiles: each one's verdict
+        props = ET.SubElement(case, "properties")
+        for name, verdict in profile_verdicts(row):
+            ET.SubElement(props, "property", name=f"profile.{name}", value=clean(verdict))
     status = row["status"]
     reason = clean(row.get("reason") or "")
+    if verdict_line(row):
+        reason = clean(f"[{verdict_line(row)}] ") + reason
     if status in FAILURE:
         head = status if status != "unexpected-pass" else \
             "unexpected pass (the expectations file says it fails: update it)"

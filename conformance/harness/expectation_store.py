@@ -2,7 +2,7 @@
 every commit, the same seed, a shrunk scene replayed) does not render the reference again.
 
 The key covers everything an expectation depends on: the scene's content hash, the declared
-precision, and the source of the reference and the scene contract (a change to either
+precision, the tie rule (the judging profile's), and the source of the reference and the scene contract (a change to either
 invalidates every entry). Folder: $CONFORMANCE_EXPECTATION_CACHE, else
 ~/.cache/pipeline-conformance/expectations (under $XDG_CACHE_HOME when set); the value `off`
 turns the store off. Entries are .npz files written atomically; one that cannot be read is
@@ -49,8 +49,8 @@ def code_version() -> str:
     return _VERSION[0]
 
 
-def key(scene, precision) -> str:
-    text = json.dumps([scene.content_hash(), precision.to_dict(), code_version()], sort_keys=True)
+def key(scene, precision, ties: str = "top-left") -> str:
+    text = json.dumps([scene.content_hash(), precision.to_dict(), ties, code_version()], sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()
 
 
@@ -63,8 +63,8 @@ class ExpectationStore:
     def _path(self, k: str) -> Path:
         return self.root / k[:2] / f"{k}.npz"
 
-    def load(self, scene, precision) -> Expectation | None:
-        path = self._path(key(scene, precision))
+    def load(self, scene, precision, ties: str = "top-left") -> Expectation | None:
+        path = self._path(key(scene, precision, ties))
         try:
             with np.load(path, allow_pickle=False) as data:
                 values = {name: (data[name] if name in data.files else None) for name in ARRAYS}
@@ -74,8 +74,8 @@ class ExpectationStore:
         info = dict(meta["info"], expectation_cache="hit")
         return Expectation(**values, color_step=meta["color_step"], info=info)
 
-    def save(self, scene, precision, expectation: Expectation) -> None:
-        path = self._path(key(scene, precision))
+    def save(self, scene, precision, expectation: Expectation, ties: str = "top-left") -> None:
+        path = self._path(key(scene, precision, ties))
         arrays = {name: getattr(expectation, name) for name in ARRAYS if getattr(expectation, name) is not None}
         meta = json.dumps({"color_step": expectation.color_step, "info": expectation.info}, default=str)
         try:
