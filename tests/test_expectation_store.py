@@ -20,9 +20,9 @@ def _counting(monkeypatch):
     calls = []
     real = reference.render
 
-    def render(scene, precision=None):
+    def render(scene, precision=None, **kwargs):
         calls.append(scene.content_hash())
-        return real(scene, precision)
+        return real(scene, precision, **kwargs)
     monkeypatch.setattr(reference, "render", render)
     return calls
 
@@ -47,6 +47,8 @@ def test_a_rerun_is_served_from_disk_and_a_changed_scene_misses(tmp_path, monkey
     assert len(calls) == 2 and not np.array_equal(moved.color, first.color)
     ReferenceCache(store=store).get(_scene(), dataclasses.replace(p, subpixel_bits=p.subpixel_bits + 1))
     assert len(calls) == 3                                        # another precision: a miss
+    ReferenceCache(store=store).get(_scene(), p, ties="any")
+    assert len(calls) == 4                                        # another tie rule: a miss
 
 
 def test_a_damaged_entry_is_a_miss_and_off_turns_the_store_off(tmp_path, monkeypatch):
