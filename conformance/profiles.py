@@ -56,9 +56,14 @@ class Profile:
     derive: Callable[[Policy], Policy]
     order_swap: bool = False
 
+    texture_latitude: str = "exact"
+
     def precision(self, declared: Precision) -> Precision:
         """The precision the reference models for this profile: the backend's declared one, with
-        subpixel snapping widened to what the profile allows."""
+        subpixel snapping widened to what the profile allows, and texturing held to the profile's
+        latitude (Precision.texture_latitude)."""
+        if declared.texture_latitude != self.texture_latitude:
+            declared = replace(declared, texture_latitude=self.texture_latitude)
         if self.min_subpixel_bits is None or declared.subpixel_bits <= self.min_subpixel_bits:
             return declared
         return replace(declared, subpixel_bits=self.min_subpixel_bits)
@@ -75,7 +80,8 @@ EXACT = Profile("exact", "the exact pipeline of docs/spec.md (top-left rule, dec
                 "round(c·255), bias verdict)", ties="top-left", min_subpixel_bits=None, derive=lambda p: p)
 GL = Profile("gl", "what the OpenGL core specification mandates (any fill convention that covers a "
              "shared edge's samples exactly once, >= 4 subpixel bits, either nearest fixed-point value)",
-             ties="any", min_subpixel_bits=GL_MIN_SUBPIXEL_BITS, derive=_gl_policy, order_swap=True)
+             ties="any", min_subpixel_bits=GL_MIN_SUBPIXEL_BITS, derive=_gl_policy, order_swap=True,
+             texture_latitude="gl")
 PROFILES = {p.name: p for p in (EXACT, GL)}
 DEFAULT = ("exact",)
 

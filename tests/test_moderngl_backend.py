@@ -564,14 +564,18 @@ if pytest is not None and __name__ != "__main__":
         assert "\n" not in out.stdout.strip()
 
     def test_each_planted_bug_changes_one_place_of_the_generated_glsl():
-        from backends.moderngl_backend import glsl
+        from backends.moderngl_backend import glsl, texture_glsl
+        # the texture family's bugs live in textured programs or sampler parameters: untextured
+        # GLSL stays as it is (tests/test_texture_backends.py shows each one caught on llvmpipe)
+        textured_only = set(texture_glsl.PLANTED)
         for name in glsl.PLANTED:
             for shading in ("unlit", "gouraud", "phong"):
-                key = glsl.ProgramKey(shading=shading, lights=("point",) if shading != "unlit" else ())
+                key = glsl.ProgramKey(shading=shading, lights=("point",) if shading != "unlit" else (),
+                                      fog="linear" if name == "fog-inverted" else "none")
                 base = glsl.sources(key)
                 bug = glsl.sources(glsl.ProgramKey(**{**key.__dict__, "planted": (name,)}))
                 lit_only = name in ("modelview-normals", "ungated-specular", "specular-times-material")
-                assert (bug == base) == (lit_only and shading == "unlit"), (name, shading)
+                assert (bug == base) == (lit_only and shading == "unlit" or name in textured_only), (name, shading)
         with pytest.raises(ValueError, match="planted"):
             glsl.sources(glsl.ProgramKey(shading="unlit", planted=("nope",)))
 

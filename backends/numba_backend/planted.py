@@ -5,6 +5,7 @@ that the suite detects bugs (detection power: tests/test_planted.py).
 from __future__ import annotations
 
 from .backend import NumbaBackend
+from .texture import Config as TextureBugs
 
 
 class BottomRightFill(NumbaBackend):
@@ -121,9 +122,103 @@ class SpecularTimesMaterial(NumbaBackend):
     def __init__(self, **options):
         super().__init__(specular_color="material", **options)
 
+# ---------------------------------------------------------------- texturing (texture.Config)
+
+class AffineTextureCoords(NumbaBackend):
+    """Texture coordinates interpolated linearly in screen space, not perspective-correctly."""
+    name = "planted-affine-uv"
+
+    def __init__(self, **options):
+        super().__init__(texture_bugs=TextureBugs(affine=1), **options)
+
+
+class MipLevelOffByOne(NumbaBackend):
+    """Every mip lookup reads one level coarser than the LOD selects."""
+    name = "planted-mip-level-off-by-one"
+
+    def __init__(self, **options):
+        super().__init__(texture_bugs=TextureBugs(level_offset=1), **options)
+
+
+class NearestBetweenLevels(NumbaBackend):
+    """mip_filter 'linear' acts as 'nearest': no blend between the two nearest levels."""
+    name = "planted-nearest-between-levels"
+
+    def __init__(self, **options):
+        super().__init__(texture_bugs=TextureBugs(mip_nearest=1), **options)
+
+
+class ClampForRepeat(NumbaBackend):
+    """Repeat wrapping clamps to the edge instead."""
+    name = "planted-clamp-for-repeat"
+
+    def __init__(self, **options):
+        super().__init__(texture_bugs=TextureBugs(repeat_as_clamp=1), **options)
+
+
+class AnisotropyIgnored(NumbaBackend):
+    """max_anisotropy ignored: isotropic lookups at the footprint's longer axis."""
+    name = "planted-anisotropy-ignored"
+
+    def __init__(self, **options):
+        super().__init__(texture_bugs=TextureBugs(no_anisotropy=1), **options)
+
+
+class TextureColorBias(NumbaBackend):
+    """One 8-bit step added to every textured pixel (a biased texture unit)."""
+    name = "planted-texture-color-bias"
+
+    def __init__(self, **options):
+        super().__init__(texture_bugs=TextureBugs(bias_steps=1), **options)
+
+
+class FogInverted(NumbaBackend):
+    """The fog factor applied the wrong way round: C = (1 − f)·C_s + f·C_f."""
+    name = "planted-fog-inverted"
+
+    def __init__(self, **options):
+        super().__init__(fog_inverted=True, **options)
+
+
+class PremultipliedAsStraight(NumbaBackend):
+    """A source factor ONE on RGB is taken as SRC_ALPHA: premultiplied colour blended as straight alpha."""
+    name = "planted-premultiplied-as-straight"
+
+    def __init__(self, **options):
+        super().__init__(premultiplied_as_straight=True, **options)
+
+
+class StencilIncrWraps(NumbaBackend):
+    """The saturating stencil increment wraps 255 → 0 like incr_wrap."""
+    name = "planted-stencil-incr-wraps"
+
+    def __init__(self, **options):
+        super().__init__(stencil_incr_wraps=True, **options)
+
+
+class StencilDepthOffIsFail(NumbaBackend):
+    """With the depth test off the stencil takes its dpfail op, not dppass: the semi-transparent
+    planar shadow's 'clear the bit on first write' never happens, so shadows double."""
+    name = "planted-shadows-doubled"
+
+    def __init__(self, **options):
+        super().__init__(stencil_depth_off_is_fail=True, **options)
+
+
+class SupersampleHalfSampleOff(NumbaBackend):
+    """Supersampled targets sample at (i + a/k) instead of (i + (a + ½)/k): the grid is off by
+    half a sample (k = 1 is untouched)."""
+    name = "planted-supersample-half-sample-off"
+
+    def __init__(self, **options):
+        super().__init__(sample_shift=0.5, **options)
+
 
 PLANTED = (BottomRightFill, EdgeCracks, EdgeDoubleHits, FirstProvokingVertex, AffineInterpolation,
-           TransposedMatrices, DepthFuncOffByOne, NoPhongRenormalize, TruncatedColor, ModelViewNormals, PerspectiveDepth, CoverageEpsilon,
-           UngatedSpecular, SpecularTimesMaterial)
+           TransposedMatrices, DepthFuncOffByOne, NoPhongRenormalize, TruncatedColor, ModelViewNormals,
+           PerspectiveDepth, CoverageEpsilon, UngatedSpecular, SpecularTimesMaterial, FogInverted,
+           PremultipliedAsStraight, StencilIncrWraps, StencilDepthOffIsFail, SupersampleHalfSampleOff,
+           AffineTextureCoords, MipLevelOffByOne, NearestBetweenLevels, ClampForRepeat, AnisotropyIgnored,
+           TextureColorBias)
 
 __all__ = [cls.__name__ for cls in PLANTED] + ["PLANTED"]

@@ -132,6 +132,11 @@ def _tuple_of(path, value, kind):
 
 IDENTITY = tuple(tuple(float(i == j) for j in range(4)) for i in range(4))
 
+# The fragment family's state (fog, alpha test, blending, stencil, accumulation), imported
+# here, after the field checks it uses, so that either module may be imported first.
+from .fragment import Accum, AlphaTest, Blend, Fog, Stencil  # noqa: E402
+from . import fragment as _fragment  # noqa: E402
+
 
 # ---------------------------------------------------------------- the contract
 
@@ -153,6 +158,7 @@ class Target:
     clear_color: Any = (0.0, 0.0, 0.0, 1.0)
     clear_depth: float = 1.0
     clear_stencil: int = 0
+    accum_buffer: bool = False
 
     def _validate(self, path):
         s = object.__setattr__
@@ -183,6 +189,7 @@ class Target:
             raise SceneError(f"{path}.clear_color", "components must lie in [0, 1]")
         s(self, "clear_depth", _float(f"{path}.clear_depth", self.clear_depth, 0.0, 1.0))
         s(self, "clear_stencil", _int(f"{path}.clear_stencil", self.clear_stencil, 0, 255))
+        s(self, "accum_buffer", _bool(f"{path}.accum_buffer", self.accum_buffer))
 
 
 @dataclass(frozen=True, eq=False)
@@ -239,6 +246,8 @@ class Mesh:
     colors: Any = None
     indices: Any = None
     topology: str = "triangles"
+    uvs: Any = None
+    uvw: Any = None
 
     def _validate(self, path):
         s = object.__setattr__
@@ -262,6 +271,8 @@ class Mesh:
             if (self.colors < 0).any() or (self.colors > 1).any():
                 raise SceneError(f"{path}.colors", "components must lie in [0, 1]")
         _choice(f"{path}.topology", self.topology, TOPOLOGIES)
+        for name, arr in _texture.validate_mesh_coords(path, self).items():
+            s(self, name, arr)
         if self.indices is not None:
             raw = np.asarray(self.indices, dtype=object).ravel() if not isinstance(self.indices, np.ndarray) else self.indices.ravel()
             for i, v in enumerate(raw):
@@ -296,17 +307,23 @@ class Mesh:
 
 @dataclass(frozen=True, eq=False)
 class RenderState:
-    """Per-draw fixed-function state (core: depth test and culling)."""
+    """Per-draw fixed-function state: depth test and culling; fog, alpha test, blending and
+    stencil (contract/fragment.py), all off by default."""
     depth_test: bool = True
     depth_func: str = "less"
     depth_write: bool = True
     cull: str = "none"
+    fog: Fog = field(default_factory=Fog)
+    alpha: AlphaTest = field(default_factory=AlphaTest)
+    blend: Blend = field(default_factory=Blend)
+    stencil: Stencil = field(default_factory=Stencil)
 
     def _validate(self, path):
         object.__setattr__(self, "depth_test", _bool(f"{path}.depth_test", self.depth_test))
         _choice(f"{path}.depth_func", self.depth_func, DEPTH_FUNCS)
         object.__setattr__(self, "depth_write", _bool(f"{path}.depth_write", self.depth_write))
         _choice(f"{path}.cull", self.cull, CULL_MODES)
+        _fragment.validate_state(self, path)
 
 
 @dataclass(frozen=True, eq=False)
@@ -321,6 +338,7 @@ class Draw:
     material: Material = field(default_factory=Material)
     shading: str = "unlit"
     state: RenderState = field(default_factory=RenderState)
+    stages: tuple = ()
 
     def _validate(self, path):
         if not isinstance(self.mesh, Mesh):
@@ -337,12 +355,14 @@ class Draw:
 
 @dataclass(frozen=True, eq=False)
 class Pass:
-    """A camera, its lights and its draws in submission order; `clear` lists buffers reset first."""
+    """A camera, its lights and its draws in submission order; `clear` lists buffers reset first,
+    `accum` the accumulation-buffer ops run after the draws."""
     view: Any = IDENTITY
     projection: Any = IDENTITY
     lights: tuple = ()
     draws: tuple = ()
     clear: tuple = CLEARABLE
+    accum: tuple = ()
 
     def _validate(self, path):
         object.__setattr__(self, "view", _array(f"{path}.view", self.view, shape=(4, 4)))
@@ -359,6 +379,7 @@ class Pass:
         for i, name in enumerate(clear):
             _choice(f"{path}.clear[{i}]", name, CLEARABLE)
         object.__setattr__(self, "clear", clear)
+        object.__setattr__(self, "accum", _fragment.validate_accum(self.accum, f"{path}.accum"))
 
 
 @dataclass(frozen=True, eq=False)
@@ -382,11 +403,14 @@ class Scene:
     passes: tuple = ()
     nodes: tuple = ()
     meta: dict = field(default_factory=dict)
+    textures: tuple = ()
 
     def __post_init__(self):
         if not isinstance(self.target, Target):
             raise SceneError("target", "expected a target")
         self.target._validate("target")
+        object.__setattr__(self, "textures", _tuple_of("textures", self.textures, _texture.Texture))
+        textures = _texture.validate_textures(self.textures)
         object.__setattr__(self, "nodes", _tuple_of("nodes", self.nodes, Node))
         names = {}
         for i, node in enumerate(self.nodes):
@@ -405,6 +429,9 @@ class Scene:
             p._validate(f"passes[{i}]")
             for j, d in enumerate(p.draws):
                 self._check_node_path(f"passes[{i}].draws[{j}].node", d.node, names)
+                object.__setattr__(d, "stages", _texture.validate_stages(
+                    f"passes[{i}].draws[{j}].stages", d.stages, d.mesh, textures))
+        _fragment.check_buffers(self.target, self.passes)
         if not isinstance(self.meta, dict):
             raise SceneError("meta", "expected an object")
 
@@ -420,6 +447,10 @@ class Scene:
 
     def triangle_count(self) -> int:
         return sum(d.mesh.triangle_count for p in self.passes for d in p.draws)
+
+    def texture(self, name: str):
+        """The scene texture called `name` (validation guarantees every sampler's exists)."""
+        return next(t for t in self.textures if t.name == name)
 
     def node(self, name: str) -> Node:
         return next(n for n in self.nodes if n.name == name)
@@ -510,19 +541,30 @@ _NESTED = {  # field name -> (dataclass, is a list)
     "target": (Target, False), "passes": (Pass, True), "nodes": (Node, True),
     "lights": (Light, True), "draws": (Draw, True), "mesh": (Mesh, False),
     "material": (Material, False), "state": (RenderState, False),
+    "fog": (Fog, False), "alpha": (AlphaTest, False), "blend": (Blend, False),
+    "stencil": (Stencil, False), "accum": (Accum, True),
 }
+
+# Fields added after conformance-scene/1 first shipped: left out of the JSON (and so of the
+# content hash) while they hold their default, so older files and hashes stay valid.
+_OPTIONAL = {"textures": (), "stages": (), "uvs": None, "uvw": None}
 
 
 def _to_plain(obj):
     if isinstance(obj, np.ndarray):
         return obj.tolist()
     if hasattr(obj, "__dataclass_fields__"):
-        return {f.name: _to_plain(getattr(obj, f.name)) for f in fields(obj)}
+        return {f.name: _to_plain(getattr(obj, f.name)) for f in fields(obj)
+                if not (f.name in _OPTIONAL and _is_default(getattr(obj, f.name), _OPTIONAL[f.name]))}
     if isinstance(obj, (tuple, list)):
         return [_to_plain(v) for v in obj]
     if isinstance(obj, np.generic):
         return obj.item()
     return obj
+
+
+def _is_default(value, default):
+    return value is None if default is None else (isinstance(value, tuple) and len(value) == 0)
 
 
 def _from_plain(cls, data, path):
@@ -536,7 +578,7 @@ def _from_plain(cls, data, path):
     kwargs = {}
     for name, value in data.items():
         sub = f"{path}.{name}" if path else name
-        if name in _NESTED and cls is not Scene or (cls is Scene and name in ("target", "passes", "nodes")):
+        if name in _NESTED and cls is not Scene or (cls is Scene and name in ("target", "passes", "nodes", "textures")):
             kind, many = _NESTED[name]
             if many:
                 if not isinstance(value, list):
@@ -544,9 +586,15 @@ def _from_plain(cls, data, path):
                 value = tuple(_from_plain(kind, v, f"{sub}[{i}]") for i, v in enumerate(value))
             else:
                 value = _from_plain(kind, value, sub)
-        elif name in ("node", "clear", "children") and isinstance(value, list):
+        elif name in ("node", "clear", "children", "size", "wrap") and isinstance(value, list):
             value = tuple(value)
         kwargs[name] = value
     if cls is Scene:
         return Scene(**kwargs)
     return cls(**kwargs)
+
+
+from . import texture as _texture  # noqa: E402  (texture.py builds on the helpers above)
+
+_NESTED.update({"textures": (_texture.Texture, True), "stages": (_texture.TextureStage, True),
+                "sampler": (_texture.Sampler, False)})
