@@ -471,15 +471,19 @@ class NumbaBackend:
     @staticmethod
     def _read_back(tg, color, depth, stencil_s, color8, depth_kind, k) -> Frame:
         h, w = tg.height, tg.width
-        if k > 1:
+        if k == 1:
+            # rgba8 stores integers 0..255: a table look-up each gives (c / 255.0).astype(F32)
+            if color8:
+                c = np.empty_like(color)
+                K.rgba8_to_float(color, _RGBA8_TO_F32, c)
+            else:
+                c = color                                # the clip below makes a new array
+        else:
             c = color.astype(np.float64).reshape(h, k, w, k, 4).mean(axis=(1, 3))
-        else:
-            c = color.astype(np.float64)
-        if color8:
-            c = _round_half_up(c) if k > 1 else c   # the resolve writes RGBA8 again
-            c = (c / 255.0).astype(F32)
-        else:
-            c = np.clip(c, 0.0, 1.0).astype(F32)    # a float target may hold values beyond [0, 1]
+            # the resolve writes RGBA8 again
+            c = (_round_half_up(c) / 255.0).astype(F32) if color8 else c.astype(F32)
+        if not color8:
+            c = np.clip(c, F32(0.0), F32(1.0))      # a float target may hold values beyond [0, 1]
         dep = None
         if depth_kind:
             dv = depth / _DEPTH_SCALE[depth_kind] if depth_kind in _DEPTH_SCALE else depth.copy()
@@ -496,6 +500,9 @@ def g_translate(t) -> np.ndarray:
     m = np.eye(4)
     m[3, :3] = t
     return m
+
+
+_RGBA8_TO_F32 = (np.arange(256) / 255.0).astype(F32)     # what (c / 255.0).astype(F32) gives
 
 
 def _fragment_rows(state, target):

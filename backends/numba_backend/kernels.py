@@ -512,6 +512,49 @@ def depth_pass(func, incoming, stored):
 
 
 @njit(cache=True, inline="always")
+def row_span(i0, i1, r0, r1, r2, sx0, sx1, sx2, th0, th1, th2):
+    """The columns lo..hi of [i0, i1] where all three edges, E = r + sx·(i − i0), reach their
+    thresholds: exact integer bounds, so the row's samples outside the triangle cost nothing."""
+    lo = i0
+    hi = i1
+    for r, sx, th in ((r0, sx0, th0), (r1, sx1, th1), (r2, sx2, th2)):
+        if sx > 0:
+            lo = max(lo, i0 - ((r - th) // sx))          # i0 + ceil((th − r)/sx)
+        elif sx < 0:
+            hi = min(hi, i0 + ((r - th) // -sx))         # i0 + floor((r − th)/−sx)
+        elif r < th:
+            return i0, i0 - 1
+    return lo, hi
+
+
+@njit(cache=True)
+def tile_max_depth(depth, tx, ty, ws, hs):
+    """The largest stored depth of one tile (its samples inside the target)."""
+    m = -np.inf
+    for j in range(ty * TILE, min(ty * TILE + TILE, hs)):
+        for i in range(tx * TILE, min(tx * TILE + TILE, ws)):
+            if depth[j, i] > m:
+                m = depth[j, i]
+    return m
+
+
+@njit(cache=True)
+def depth_lower_bound(z0, z1, z2, depth_kind, dscale):
+    """A stored-depth value that no sample of the triangle goes below: its smallest vertex z
+    less a margin far above the float32 error of z0 + l1·(z1 − z0) + l2·(z2 − z0) with
+    l_i ≥ 0 (inside the triangle), then clamped and quantised as the samples are (monotone).
+    """
+    z0 = np.float64(z0)
+    z1 = np.float64(z1)
+    z2 = np.float64(z2)
+    lo = min(z0, min(z1, z2)) - 2.0 ** -18 * (abs(z0) + abs(z1 - z0) + abs(z2 - z0))
+    lo = min(max(lo, 0.0), 1.0)
+    if depth_kind == 3:
+        return lo
+    return np.float64(round_half_up(lo * dscale))
+
+
+@njit(cache=True, inline="always")
 def _shade_sample(t, d, shading, l0, l1, l2, iw0, iw1, iw2, tvar, tflat, mat, lights, affine, renorm,
                   spec_mode, cval, dbump, dv_sign, denv, envtex, swap_faces, eval_):
     """The fragment's colour into cval (flat: the provoking vertex's; else interpolated, Phong
@@ -590,6 +633,13 @@ def rasterize(ws, hs, ea, eb, ec, eth, area, bbox, tz, tiw, tvar, tflat, tdraw,
     (0..255 for rgba8, float for rgba32f); depth the stored depth (the integer k for d16/d24,
     the float32 value for d32f); stencil the stored byte. Fragment order: alpha test → stencil
     test → depth test → stencil op → depth write → fog → blend → colour write.
+
+    Before a triangle's samples in a tile, a bound on its depth against the tile's largest
+    stored depth skips the tile when no sample could pass a less/lequal/equal test. Exact only
+    while a fragment that fails the depth test changes nothing, so never for a draw with the
+    stencil test on (a depth-failed fragment runs the dpfail op); the alpha test, fog, blending
+    and accumulation act only on fragments that pass the depth test, so they do not matter to
+    it. Each row walks only the columns inside all three edges (row_span, exact integers).
     """
     one = np.float32(1.0)
     ntx = (ws + TILE - 1) // TILE
@@ -607,6 +657,8 @@ def rasterize(ws, hs, ea, eb, ec, eth, area, bbox, tz, tiw, tvar, tflat, tdraw,
         ty = tile // ntx
         cval = np.empty(4, np.float32)
         eval_ = np.empty(4, np.float32)
+        hz = 0.0                     # the largest depth stored in the tile (valid unless hz_dirty)
+        hz_dirty = True
         src = np.empty(4, np.float32)
         dst = np.empty(4, np.float32)
         for k in range(start[tile], start[tile + 1]):
@@ -647,11 +699,20 @@ def rasterize(ws, hs, ea, eb, ec, eth, area, bbox, tz, tiw, tvar, tflat, tdraw,
             dz1 = tz[t, 1] - z0
             dz2 = tz[t, 2] - z0
             iw0 = tiw[t, 0]; iw1 = tiw[t, 1]; iw2 = tiw[t, 2]
+            if (dtest != 0 and st_on == 0 and depth_mode == 0 and persp_depth == 0 and 1 <= dfunc <= 3
+                    and th0 >= 0 and th1 >= 0 and th2 >= 0):
+                if hz_dirty:
+                    hz = tile_max_depth(depth, tx, ty, ws, hs)
+                    hz_dirty = False
+                ql = depth_lower_bound(z0, tz[t, 1], tz[t, 2], depth_kind, dscale)
+                if ql > hz or (dfunc == 1 and ql >= hz):
+                    continue                 # no sample of this tile can pass: nothing to do
             for j in range(j0, j1 + 1):
-                e0 = r0
-                e1 = r1
-                e2 = r2
-                for i in range(i0, i1 + 1):
+                lo, hi = row_span(i0, i1, r0, r1, r2, sx0, sx1, sx2, th0, th1, th2)
+                e0 = r0 + sx0 * (lo - i0)
+                e1 = r1 + sx1 * (lo - i0)
+                e2 = r2 + sx2 * (lo - i0)
+                for i in range(lo, hi + 1):
                     if e0 >= th0 and e1 >= th1 and e2 >= th2:
                         l0 = np.float32(e0) * inva
                         l1 = np.float32(e1) * inva
@@ -703,6 +764,7 @@ def rasterize(ws, hs, ea, eb, ec, eth, area, bbox, tz, tiw, tvar, tflat, tdraw,
                             if s_ok and z_ok:
                                 if dtest != 0 and dwrite != 0:
                                     depth[j, i] = q
+                                    hz_dirty = True
                                 if not shaded:
                                     eye = _shade_sample(t, d, shading, l0, l1, l2, iw0, iw1, iw2, tvar, tflat,
                                                         mat, lights, affine, renorm, spec_mode, cval,
@@ -733,3 +795,16 @@ def rasterize(ws, hs, ea, eb, ec, eth, area, bbox, tz, tiw, tvar, tflat, tdraw,
                 r0 += sy0
                 r1 += sy1
                 r2 += sy2
+
+
+# ---------------------------------------------------------------- read-back
+
+@njit(cache=True)
+def rgba8_to_float(color, lut, out):
+    """out = lut[color] per channel (color holds the stored integers 0..255): one pass over the
+    target instead of numpy's float64 round trip. Serial: it is memory-bound, and a parallel
+    region on a busy machine can wait a scheduler slice for its second thread."""
+    for j in range(color.shape[0]):
+        for i in range(color.shape[1]):
+            for c in range(4):
+                out[j, i, c] = lut[np.int64(color[j, i, c])]

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 
 from conformance import profiles
 from conformance.contract.precision import Precision
+from conformance.harness import expectation_store
 from conformance.judge import drawn_pixels, score
 
 FAILING = ("fail", "timeout", "crash", "error")
@@ -39,11 +40,13 @@ class Example:
 
 
 class ReferenceCache:
-    """Expectations by (scene hash, precision, tie rule): backends with equal precision share one."""
+    """Expectations by (scene hash, precision, tie rule): backends with equal precision share one.
+    Behind the in-memory cache, the on-disk store (expectation_store) keeps them across runs."""
 
-    def __init__(self, limit: int = 256):
+    def __init__(self, limit: int = 256, store="default"):
         self._items: dict = {}
         self.limit = limit
+        self.store = expectation_store.default_store() if store == "default" else store
 
     def get(self, scene, precision: Precision, ties: str = "top-left"):
         from reference import render
@@ -51,7 +54,12 @@ class ReferenceCache:
         if key not in self._items:
             if len(self._items) >= self.limit:
                 self._items.pop(next(iter(self._items)))
-            self._items[key] = render(scene, precision, ties=ties)
+            found = self.store.load(scene, precision, ties) if self.store else None
+            if found is None:
+                found = render(scene, precision, ties=ties)
+                if self.store:
+                    self.store.save(scene, precision, found, ties)
+            self._items[key] = found
         return self._items[key]
 
 
