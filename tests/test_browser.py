@@ -112,5 +112,5 @@ def test_section_link_opens_the_lecture_at_that_section(report, page):
     heading = page.locator("h2#visibility")
     assert heading.inner_text() == "§Visibility"
     top = heading.evaluate("el => el.getBoundingClientRect().top")
-    assert 0 <= top < 50                                        # scrolled to the section
+    assert -1 < top < 50            # scrolled to the section (the browser may land a subpixel above)
     assert page.console_errors == [] and page.remote_requests == []
