@@ -15,7 +15,7 @@ import numpy as np
 from conformance.contract.precision import Precision
 from conformance.contract.scene import Scene
 
-from . import ambiguity, area_coverage, envmap, lod, quantize, raster, texture
+from . import ambiguity, area_coverage, envmap, jaxconfig, lod, quantize, raster, texture
 from conformance.contract.expectation import Expectation
 from .triangle_setup import SHADE_BUMP, SHADE_ENV, SHADE_SEED, SnapModel, bucket, build_table, pad_rows
 
@@ -45,9 +45,14 @@ def render(scene: Scene, precision: Precision | None = None, ties: str = "top-le
     exactly on an edge may be decided (ambiguity.TIE_RULES): by the spec's top-left rule, or
     ("any") by any consistent convention, as OpenGL allows."""
     precision = precision or Precision()
+    traces = compilation_count()
     if texture.has_texturing(scene):
-        return texture.render(scene, precision, functools.partial(_render_plain, ties=ties))
-    return _render_plain(scene, precision, ties)
+        out = texture.render(scene, precision, functools.partial(_render_plain, ties=ties))
+    else:
+        out = _render_plain(scene, precision, ties)
+    if compilation_count() != traces:           # only a new program adds mappings
+        jaxconfig.relieve_map_pressure()
+    return out
 
 
 def _render_plain(scene: Scene, precision: Precision, ties: str = "top-left") -> Expectation:
