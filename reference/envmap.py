@@ -1,8 +1,9 @@
 """Environment mapping (docs/spec.md, "Environment mapping") in the per-sample kernel: the
 eye-space reflection R = E − 2(N·E)N, sphere-map coordinates or the cube face and (s, t) of
 OpenGL's table (§8.13, "Cube Map Texture Selection"), environment-map bump offsets, and the
-bilinear clamp-to-edge lookup of level 0 — all in float64 and differentiable almost everywhere,
-so the sensitivity's derivatives carry the lookup's slope into the tolerance.
+bilinear clamp-to-edge lookup of level 0 (both texture_sampling's, the one sampler) — all in
+float64 and differentiable almost everywhere, so the sensitivity's derivatives carry the
+lookup's slope into the tolerance.
 
 Textures reach the kernel stacked as one (T, 6, S, S, 4) array (a 2d texture is face 0).
 """
@@ -11,16 +12,17 @@ from __future__ import annotations
 import jax.numpy as jnp
 import numpy as np
 
+from . import texture_sampling as ts
+
 # row layout of a draw's environment parameters (triangle_setup)
 N_PARAMS = 11       # mapping (1 sphere, 2 cube), texture, w, h, bump texture (-1 none), bw, bh, M (2x2)
 
 
 def textures_used(scene) -> list:
-    """The scene's textures that environment maps, the lecture's program and height-texture bump
-    maps read, by name (their order in the stack)."""
+    """The scene's textures that environment maps and height-texture bump maps read, by name
+    (their order in the stack; the lecture's program reads its texture as a stage, texture.py)."""
     names = sorted({n for p in scene.passes for d in p.draws if d.envmap is not None
                     for n in (d.envmap.texture, d.envmap.bump_texture) if n is not None}
-                   | {d.program.texture for p in scene.passes for d in p.draws if d.program is not None}
                    | {d.bump.texture for p in scene.passes for d in p.draws
                       if d.bump is not None and d.bump.texture is not None})
     return [scene.texture(n) for n in names]
@@ -43,19 +45,8 @@ def stack_textures(textures) -> np.ndarray:
 
 def bilinear(tex, index, face, w, h, s, t):
     """Bilinear lookup at (s, t) in [0, 1]² (clamp to edge) of texture `index`, face `face`
-    (arrays of the samples' shape); (4, …)."""
-    x = s * w - 0.5
-    y = t * h - 0.5
-    x0, y0 = jnp.floor(x), jnp.floor(y)
-    fx, fy = x - x0, y - y0
-    wi, hi = w.astype(jnp.int32) - 1, h.astype(jnp.int32) - 1
-    i0 = jnp.clip(x0.astype(jnp.int32), 0, wi)
-    i1 = jnp.clip(x0.astype(jnp.int32) + 1, 0, wi)
-    j0 = jnp.clip(y0.astype(jnp.int32), 0, hi)
-    j1 = jnp.clip(y0.astype(jnp.int32) + 1, 0, hi)
-    at = lambda j, i: jnp.moveaxis(tex[index, face, j, i], -1, 0)
-    return ((1 - fx) * (1 - fy) * at(j0, i0) + fx * (1 - fy) * at(j0, i1)
-            + (1 - fx) * fy * at(j1, i0) + fx * fy * at(j1, i1))
+    (arrays of the samples' shape); (4, …) — the sampler's (texture_sampling.level0_bilinear)."""
+    return ts.level0_bilinear(tex, index, face, w, h, s, t)
 
 
 def reflect_gl(N, P):
@@ -74,18 +65,8 @@ def sphere_coords(r):
 
 
 def cube_coords(r):
-    """(face, s, t) of OpenGL's cube map selection table: the major axis picks the face
-    (+x −x +y −y +z −z = 0..5; ties go to x, then y), sc and tc as the table gives."""
-    ax, ay, az = jnp.abs(r[0]), jnp.abs(r[1]), jnp.abs(r[2])
-    xmaj = (ax >= ay) & (ax >= az)
-    ymaj = ~xmaj & (ay >= az)
-    px, py, pz = r[0] >= 0, r[1] >= 0, r[2] >= 0
-    face = jnp.where(xmaj, jnp.where(px, 0, 1), jnp.where(ymaj, jnp.where(py, 2, 3), jnp.where(pz, 4, 5)))
-    sc = jnp.where(xmaj, jnp.where(px, -r[2], r[2]), jnp.where(ymaj, r[0], jnp.where(pz, r[0], -r[0])))
-    tc = jnp.where(xmaj, -r[1], jnp.where(ymaj, jnp.where(py, r[2], -r[2]), -r[1]))
-    ma = jnp.where(xmaj, ax, jnp.where(ymaj, ay, az))
-    ma = jnp.where(ma > 0, ma, 1.0)
-    return face, 0.5 * (sc / ma + 1.0), 0.5 * (tc / ma + 1.0)
+    """(face, s, t) of OpenGL's cube map selection table (texture_sampling.cube_coords)."""
+    return ts.cube_coords(jnp, r)
 
 
 def colour(tex, params, N, P, uv):

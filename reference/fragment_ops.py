@@ -1,7 +1,9 @@
 """Per-fragment operations after shading (spec "Per-fragment operations"), in float64 JAX:
 fog, the alpha test, the stencil test and its operations, blending, and the accumulation
-buffer's ops between passes. raster.py calls them in the lecture's order — shading → alpha
-test → stencil test → depth test → fog is applied with the shading → blend — per candidate.
+buffer's ops between passes. raster.py calls them in the spec's order (docs/spec.md, "The
+fragment pipeline") — shading → texture stages → alpha test → stencil test → depth test →
+stencil op and depth write → fog → blend — per candidate; fog changes RGB only, so the kernel
+may apply it right after shading and texturing.
 
 The codes are the contract's tuples' indices (conformance.contract.fragment), so the table
 rows carry small integers.
@@ -21,16 +23,21 @@ ACC_CODES = {name: i + 1 for i, name in enumerate(ACCUM_OPS)}
 def fog(col, z, mode, params):
     """col (..., 4, wh, ww) RGBA, z (wh, ww) eye distance, params (r, g, b, start, end, density).
     C = f·C_s + (1 − f)·C_f on RGB, f clamped to [0, 1]; alpha untouched."""
+    f = fog_factor(z, mode, params)
+    cf = params[:3].reshape((3, 1, 1))
+    rgb = f * col[..., :3, :, :] + (1.0 - f) * cf
+    return jnp.concatenate([rgb, col[..., 3:, :, :]], axis=-3)
+
+
+def fog_factor(z, mode, params):
+    """f of the fog mode at eye distance z, clamped to [0, 1] (params as for `fog`)."""
     start, end, dens = params[3], params[4], params[5]
     span = jnp.where(end != start, end - start, 1.0)
     f = lax.switch(mode, [lambda: jnp.ones_like(z),
                           lambda: (end - z) / span,
                           lambda: jnp.exp(-dens * z),
                           lambda: jnp.exp(-(dens * z) ** 2)])
-    f = jnp.clip(f, 0.0, 1.0)
-    cf = params[:3].reshape((3, 1, 1))
-    rgb = f * col[..., :3, :, :] + (1.0 - f) * cf
-    return jnp.concatenate([rgb, col[..., 3:, :, :]], axis=-3)
+    return jnp.clip(f, 0.0, 1.0)
 
 
 def compare(func, d, m, beta):

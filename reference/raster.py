@@ -25,7 +25,7 @@ from jax import lax
 from . import jaxconfig  # noqa: F401  (x64 and the compilation cache, before any tracing)
 from conformance.contract.fragment import MAX_ACCUM_OPS
 
-from . import bump, envmap, fragment_ops, lighting, quantize
+from . import bump, envmap, fragment_ops, lighting, quantize, texture
 
 _TRACES = [0]
 CLIP_SLACK = 1e-12     # float64 noise allowed at the near/far planes (the clip is inclusive)
@@ -111,14 +111,10 @@ def _shade_env(env, att, t):
 
 
 def _shade_seed(env, att, t):
-    """The lecture's pixel shader: texture(uv) · Diff + Spec (Diff in att[0:4], Spec in
-    att[10:13], interpolated); the texture magnified, so its trilinear lookup is the bilinear
-    lookup of level 0 (docs/spec.md, "The lecture's program")."""
-    p = t["env"]
-    zero = jnp.zeros(att.shape[1:], dtype=jnp.int32)
-    tex = envmap.bilinear(env["envtex"], p[1].astype(jnp.int32), zero, p[2], p[3], att[18], att[19])
-    rgb = jnp.clip(tex[:3] * att[:3] + att[10:13], 0.0, 1.0)
-    col = jnp.concatenate([rgb, tex[3:4]], axis=0)
+    """The lecture's pixel shader before its texture: Diff (att[0:4], interpolated, alpha 1);
+    its texture(uv) · Diff + Spec is the draw's `seed` stage (texture.py, every filter and
+    level), with Spec (att[10:13]) passed beside the colour."""
+    col = jnp.concatenate([att[:3], jnp.ones_like(att[3:4])], axis=0)
     return jnp.broadcast_to(col[None], (3,) + col.shape)
 
 
@@ -169,33 +165,41 @@ def _window_shading(env, t, X, Y, ox, oy, V, attrs, z, with_bump=False, with_env
         lambda: _shade_phong(att, t),
     ] + ([lambda: _shade_bump(env, att, t)] if with_bump else [lambda: _shade_phong(att, t)] if with_env else [])
       + ([lambda: _shade_env(env, att, t), lambda: _shade_seed(env, att, t)] if with_env else []))
-    # fog by the eye distance |z_view| of the sample (P interpolated perspective-correctly)
-    col = lax.cond(t["fogm"] > 0, lambda: fragment_ops.fog(col, jnp.abs(att[9]), t["fogm"], t["fogp"]),
+    # fog by the eye distance |z_view| of the sample (P interpolated perspective-correctly);
+    # a textured fragment is fogged after its stages (`_texture_and_fog`)
+    zeye = jnp.abs(att[9])
+    col = lax.cond((t["fogm"] > 0) & (t["tplan"][0] < 0), lambda: fragment_ops.fog(col, zeye, t["fogm"], t["fogp"]),
                    lambda: col)
-    return col, _window_depth(env, lz, lw, X, Y, ox, oy)[1]
+    return col, _window_depth(env, lz, lw, X, Y, ox, oy)[1], zeye, att[10:13]
 
 
-def _fold_window(env, t, setup, xs, ys, state, with_bump=False, with_env=False):
-    """Fold one triangle into one window of samples (xs (ww,), ys (wh,)) of every candidate.
+def _texture_and_fog(env, t, plan, X, Y, shaded, eye, program):
+    """A textured fragment's stages (reference/texture.py), then its fog: rgb = f·rgb + (1 − f)·C_fog
+    moves the spread by f and by |rgb − C_fog|·|∂f/∂z|·(how far the tangents move z).
+    shaded, eye, program: (value, tangents) of the colour (after the variants), of |z_view|
+    and of the program's Spec."""
+    (col, scol), (zeye, tzeye), (spec, tspec) = shaded, eye, program
+    col, scol = texture.apply(env, t, plan, X, Y, col, scol, spec, jnp.sum(jnp.abs(tspec), axis=0))
 
-    state = (colour (4,K,wh,ww), depth as stored (K,wh,ww), the geometry id that stored it
-             (K,wh,ww), colour sensitivity (4,K,wh,ww), depth sensitivity (K,wh,ww),
-             stencil (K,wh,ww), accumulator and its sensitivity (4,K,wh,ww)).
+    def fogged():
+        f, df = jax.jvp(lambda z: fragment_ops.fog_factor(z, t["fogm"], t["fogp"]), (zeye,), (jnp.ones_like(zeye),))
+        sz = jnp.sum(jnp.abs(tzeye), axis=0)
+        cf = t["fogp"][:3].reshape((3, 1, 1, 1))
+        rgb = f * col[:3] + (1.0 - f) * cf
+        srgb = f * scol[:3] + jnp.abs(col[:3] - cf) * jnp.abs(df) * sz
+        return jnp.concatenate([rgb, col[3:]]), jnp.concatenate([srgb, scol[3:]])
 
-    Fragment order: alpha test → stencil test → depth test → blend (fog is part of the shading).
-    """
-    abc, lz, lw = setup
-    off = env["offsets"] * t["delta"]                  # (K, 2) sample moves of the candidates
-    ox, oy = off[:, 0, None, None], off[:, 1, None, None]
-    X, Y = xs[None, :], ys[:, None]
+    return lax.cond(t["fogm"] > 0, fogged, lambda: (col, scol))
+
+
+def _coverage(env, t, abc, lz, lw, X, Y, ox, oy):
+    """Which moved samples (K, wh, ww) of each candidate the triangle covers, inside the
+    (inclusive) near and far planes."""
     # Written edge by edge with scalar coefficients: XLA fuses this far better than (3, K, …).
     inside = t["valid"]
     for i in range(3):
         a, b, c = abc[i, 0], abc[i, 1], abc[i, 2]
         e = (a * X + b * Y + c)[None] + (a * ox + b * oy)               # (K, wh, ww) moved samples
-        # top-left rule in window space (y down): a sample on edge i counts if the interior
-        # lies to the edge's right (a > 0: a left edge) or the edge is horizontal with the
-        # interior below (a = 0, b > 0).
         # a sample on edge i counts if the interior lies on the candidate's primary side of the
         # edge, or on its secondary side for an edge parallel to the primary (ambiguity.TIE_RULES);
         # the spec's top-left rule in window space (y down): the interior to the right (a > 0, a
@@ -211,18 +215,42 @@ def _fold_window(env, t, setup, xs, ys, state, with_bump=False, with_env=False):
     inside = jnp.where(env["union"][:, None, None], union[None], inside)
     zn, _ = _window_depth(env, lz, lw, X, Y, ox, oy)
     mclip = env["beta"][:, None, None] * env["clip_margin"] + CLIP_SLACK
-    frag = inside & (zn >= -mclip) & (zn <= 1.0 + mclip)              # 0 ≤ z ≤ w (w > 0 by coverage)
+    return inside & (zn >= -mclip) & (zn <= 1.0 + mclip)              # 0 ≤ z ≤ w (w > 0 by coverage)
+
+
+def _fold_window(env, t, setup, xs, ys, state, with_bump=False, with_env=False, plan=()):
+    """Fold one triangle into one window of samples (xs (ww,), ys (wh,)) of every candidate.
+
+    state = (colour (4,K,wh,ww), depth as stored (K,wh,ww), the geometry id that stored it
+             (K,wh,ww), colour sensitivity (4,K,wh,ww), depth sensitivity (K,wh,ww),
+             stencil (K,wh,ww), accumulator and its sensitivity (4,K,wh,ww)).
+
+    Fragment order (docs/spec.md, "The fragment pipeline"): shading → texture stages → alpha test →
+    stencil test → depth test → stencil op and depth write → fog → blend. Fog changes RGB only, so
+    an untextured fragment is fogged with its shading (inside the derivatives of the sensitivity)
+    and a textured one after its stages; the alpha test sees the same alpha either way.
+    """
+    abc, lz, lw = setup
+    off = env["offsets"] * t["delta"]                  # (K, 2) sample moves of the candidates
+    ox, oy = off[:, 0, None, None], off[:, 1, None, None]
+    X, Y = xs[None, :], ys[:, None]
+    frag = _coverage(env, t, abc, lz, lw, X, Y, ox, oy)
 
     def draw(state):
         color, dq, gid, sens_c, sens_d, sten, acc, sens_a = state
         # values and forward-mode derivatives along the tangent directions at once
         shading = partial(_window_shading, env, t, X, Y, ox, oy, with_bump=with_bump, with_env=with_env)
         primals = (t["V"], t["attrs"], t["z"])
-        (col, depth), (tcol, tdepth) = jax.vmap(
+        (col, depth, zeye, spec), (tcol, tdepth, tzeye, tspec) = jax.vmap(
             lambda dV, dA, dZ: jax.jvp(shading, primals, (dV, dA, dZ)), out_axes=(None, 0)
         )(*_tangents(env, t, with_bump))
         col = jnp.moveaxis(col[env["variant"]], 0, 1)                   # (4, K, wh, ww)
         scol = jnp.moveaxis(jnp.sum(jnp.abs(tcol), axis=0)[env["variant"]], 0, 1)
+        if plan:                                   # texture stages, then fog (docs/spec.md)
+            col, scol = lax.cond(t["tplan"][0] >= 0,
+                                 partial(_texture_and_fog, env, t, plan, X, Y, (col, scol),
+                                         (zeye, tzeye), (spec, tspec)),
+                                 lambda: (col, scol))
         sdepth = jnp.sum(jnp.abs(tdepth), axis=0)
         dq_in = _quantize(env, depth)
         step = lax.cond(env["depth_code"] == 3,
@@ -286,7 +314,7 @@ def _tangents(env, t, with_bump=False):
     return tV, tA, tZ
 
 
-def _step(env, xs, ys, win, with_bump, with_env, carry, t):
+def _step(env, xs, ys, win, with_bump, with_env, plan, carry, t):
     """Fold one triangle into the tile: clear if its pass starts here, then visit only the
     aligned windows of win = (wh, ww) samples that its (δ-widened) bounding box touches."""
     wh, ww = win
@@ -331,7 +359,7 @@ def _step(env, xs, ys, win, with_bump, with_env, carry, t):
         part = tuple(lax.dynamic_slice(a, (z0,) * (a.ndim - 2) + (oy, ox), a.shape[:-2] + (wh, ww))
                      for a in state)
         part = _fold_window(env, t, setup, lax.dynamic_slice(xs, (ox,), (ww,)),
-                            lax.dynamic_slice(ys, (oy,), (wh,)), part, with_bump, with_env)
+                            lax.dynamic_slice(ys, (oy,), (wh,)), part, with_bump, with_env, plan)
         return tuple(lax.dynamic_update_slice(a, p, (z0,) * (a.ndim - 2) + (oy, ox))
                      for a, p in zip(state, part))
 
@@ -359,8 +387,8 @@ def _samples(env, th, tw):
 WINDOW = 8
 
 
-@partial(jax.jit, static_argnames=("th", "tw", "with_bump", "with_env"))
-def tile_program(tri, env, th, tw, with_bump=False, with_env=False):
+@partial(jax.jit, static_argnames=("th", "tw", "with_bump", "with_env", "plan"))
+def tile_program(tri, env, th, tw, with_bump=False, with_env=False, plan=()):
     """Render one th×tw tile of samples for every candidate.
 
     th and tw must be multiples of min(WINDOW, th) and min(WINDOW, tw). Returns colour
@@ -380,5 +408,5 @@ def tile_program(tri, env, th, tw, with_bump=False, with_env=False):
             jnp.full((K, th, tw), env["clear_stencil"], dtype=jnp.int32),
             jnp.zeros((4, K, th, tw)), jnp.zeros((4, K, th, tw)))
     (color, dq, _, sens_c, sens_d, sten, _, _), _ = lax.scan(
-        partial(_step, env, xs, ys, win, with_bump, with_env), init, tri)
+        partial(_step, env, xs, ys, win, with_bump, with_env, plan), init, tri)
     return color, dq, jnp.max(sens_c, axis=1), jnp.max(sens_d, axis=0), sten[0]

@@ -1,90 +1,121 @@
-"""Texturing in the reference (spec "Texturing"): which triangle each sample shows, its
-perspective-correct coordinates and their exact footprint, the stages' lookups and combine, and
-the tolerance the backend's declared texture precision implies.
+"""Texturing in the reference (spec "Texturing"), inside the per-sample kernel: each textured
+fragment's perspective-correct coordinates and their exact footprint, the stages' lookups and
+combines, and the colour range the backend's declared texture precision implies — in jitted
+JAX, after shading and before the alpha test (docs/spec.md, "The fragment pipeline").
 
-The per-sample kernel (raster.py) stays texture-free. A textured scene is rendered twice by it:
-once as it is with a float colour target (the shaded colour C_f every stage starts from, with its
-candidates and depth), once with each triangle painted a flat colour that encodes its number (an
-"id pass", same geometry and state, so the same coverage, depth test and candidates). Texturing
-is then per pixel: in a scene without blending the visible fragment's colour is
-combine(C_f, texels) of the triangle the id pass shows. The coordinates and their Jacobian with
-respect to window position come from that triangle's clip-space vertices, `jax.jacfwd` of the
-exact perspective-correct interpolation (never finite differences).
+Setup (numpy, per draw): `Plan` collects the distinct (texture, sampler, combine) entries of a
+scene — their static description is part of the compiled program's key, their tables (levels,
+sizes, summed-area table, pattern) travel as arguments — and each triangle row carries its
+stages' plan indices, the inverse of its clip-space (X, Y, W) rows and its stages' vertex
+coordinates. In the kernel (raster.py) `apply` evaluates the stages at a window of samples.
 
 Tolerance follows dEQP's texture lookup verifier: every lookup is repeated over the ranges the
 declared precision allows — derivatives from any of the four 2×2-quad differences (when the
 backend declares 'quad'), the LOD ± 2^-lod_bits (+ the blend-weight rounding), each coordinate ±
 2^-uv_subtexel_bits texel (+ the weight rounding and the vertex snap's move) — and the colour may
 lie anywhere between the extremes found, widened by the first-order bound of `jax.jvp` of the
-lookup along each coordinate and the LOD (a kink inside the range). Stages combine the ranges by
-interval arithmetic at the corners (every combine op is multilinear).
+lookup along each coordinate and the LOD (a kink inside the range, procedural textures). Stages
+combine the ranges by interval arithmetic at the corners (every combine op is multilinear),
+starting from the shaded colour ± its sensitivity.
 """
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
+from functools import partial
 
 import jax
 import jax.numpy as jnp
 import numpy as np
+from jax import lax
 
-from conformance.contract.expectation import Expectation
 from conformance.contract.precision import Precision
-from conformance.contract.scene import Draw, Material, Mesh, Scene
+from conformance.contract.texture import MAX_STAGES, Sampler, TextureStage
 
-from . import ambiguity, quantize, transform
 from . import jaxconfig  # noqa: F401
 from . import texture_sampling as ts
-from .assembly import triangle_indices
+from . import transform
 
-ID_SCALE = 255.0
 COORD_FLOAT_ERROR = 2.0 ** -20      # relative float32 error of an interpolated coordinate (procedural)
+FIELDS = ("tplan", "tminv", "tcv")
+SLOTS = MAX_STAGES + 1              # the stages, after the program's own texture stage
 
 
-def has_texturing(scene: Scene) -> bool:
-    return any(d.stages for p in scene.passes for d in p.draws)
+# ---------------------------------------------------------------- setup (numpy)
+
+@dataclass(frozen=True)
+class PrecisionKey:
+    """The declared texture precision, static under `jit` (it decides which ranges exist)."""
+    derivative: str
+    latitude: str
+    lod_bits: int
+    uv_subtexel_bits: int
+    filter_weight_bits: int
+
+    @classmethod
+    def of(cls, p: Precision) -> "PrecisionKey":
+        return cls(p.derivative, p.texture_latitude, p.lod_bits, p.uv_subtexel_bits, p.filter_weight_bits)
 
 
-# ---------------------------------------------------------------- the id pass
+class Plan:
+    """The distinct stage entries (Prepared texture + sampler, combine op, coordinate count) of
+    one scene, in first-use order; `static()` keys the compiled program, `tables()` feeds it."""
 
-def _id_colour(i: int) -> tuple:
-    return ((i % 256) / ID_SCALE, ((i // 256) % 256) / ID_SCALE, (i // 65536) / ID_SCALE, 1.0)
+    def __init__(self, scene, precision: Precision):
+        self.scene, self.precision = scene, PrecisionKey.of(precision)
+        self.entries, self.prepared, self._index = [], [], {}
+        self.slots = 0              # the most stages of any draw
 
+    def index(self, stage) -> int:
+        name = stage.sampler.texture
+        texture = self.scene.texture(name)
+        smp = stage.sampler
+        found = (name, smp.min_filter, smp.mag_filter, smp.mip_filter, tuple(smp.wrap), smp.max_anisotropy,
+                 smp.footprint, stage.combine)
+        if found not in self._index:
+            if stage.combine == "seed":            # the program's chain is always generated
+                texture = replace(texture, mipmaps="auto")
+            prep = ts.Prepared(texture, stage.sampler)
+            n = 2 if texture.kind == "2d" else 3         # a cube stage reads a direction
+            self._index[found] = len(self.entries)
+            self.entries.append((prep.key(), stage.combine, n))
+            self.prepared.append(prep)
+        return self._index[found]
 
-def _decode(c: np.ndarray) -> np.ndarray:
-    """(…, 4) id-pass colour → triangle number (0 = no triangle)."""
-    d = np.rint(c[..., :3] * ID_SCALE).astype(np.int64)
-    return np.where(c[..., 3] > 0.5, d[..., 0] + 256 * d[..., 1] + 65536 * d[..., 2], 0)
+    def static(self) -> tuple:
+        return (self.precision, tuple(self.entries), self.slots) if self.entries else ()
 
-
-def _triangles(scene: Scene):
-    """Every drawn triangle in order: (pass, draw, vertex indices); numbering starts at 1."""
-    out = []
-    for p in scene.passes:
-        for d in p.draws:
-            for tri in triangle_indices(d.mesh):
-                out.append((p, d, tri))
-    return out
-
-
-def _id_scene(scene: Scene) -> Scene:
-    number = 1
-    passes = []
-    for p in scene.passes:
-        draws = []
-        for d in p.draws:
-            tri = triangle_indices(d.mesh)
-            colours = np.repeat([_id_colour(number + t) for t in range(tri.shape[0])], 3, axis=0)
-            number += tri.shape[0]
-            positions = np.asarray(d.mesh.positions)[tri.ravel()] if tri.size else d.mesh.positions
-            mesh = Mesh(positions=positions, colors=colours.reshape(-1, 4) if tri.size else None)
-            draws.append(Draw(mesh=mesh, model=d.model, node=d.node, material=Material(),
-                              shading="unlit", state=d.state))
-        passes.append(replace(p, draws=tuple(draws)))
-    target = replace(scene.target, color_format="rgba32f", clear_color=(0.0, 0.0, 0.0, 0.0))
-    return Scene(target=target, passes=tuple(passes), nodes=scene.nodes)
+    def tables(self) -> tuple:
+        return tuple(p.tables() for p in self.prepared)
 
 
-# ---------------------------------------------------------------- coordinates and footprints
+def empty(n: int) -> dict:
+    return {"tplan": np.full((n, SLOTS), -1, np.int32), "tminv": np.zeros((n, 3, 3)),
+            "tcv": np.zeros((n, SLOTS, 3, 3))}
+
+
+def program_stage(draw) -> TextureStage:
+    """The lecture's program reads its texture like a stage (docs/spec.md, "The lecture's
+    program"): trilinear, the chain box-filtered from level 0, clamped to the edge, at the
+    interpolated uvs; its own combine, `seed`: rgb = clamp(T.rgb·Diff + Spec), alpha = T.a."""
+    clamp = ("clamp", "clamp", "clamp")
+    smp = Sampler(texture=draw.program.texture, min_filter="linear", mag_filter="linear",
+                  mip_filter="linear", wrap=clamp)
+    return TextureStage(sampler=smp, coords="uv", combine="seed")
+
+
+def fill(rows: dict, plan: Plan, pas, draw, tri: np.ndarray) -> None:
+    """Write one draw's stages into its rows: plan indices, inverse clip rows, vertex coords."""
+    stages = ((program_stage(draw),) if draw.program is not None else ()) + tuple(draw.stages)
+    if not stages:
+        return
+    clip = _clip(plan.scene, pas, draw)[tri]                          # (n, 3, 4)
+    rows["tminv"][:] = [_inverse_rows(c) for c in clip]
+    plan.slots = max(plan.slots, len(stages))
+    for slot, stage in enumerate(stages):
+        rows["tplan"][:, slot] = plan.index(stage)
+        cv = _stage_vertex_coords(plan.scene, pas, draw, stage)[tri]   # (n, 3, m)
+        rows["tcv"][:, slot, :, :cv.shape[2]] = cv
+
 
 def _stage_vertex_coords(scene, pas, draw, stage):
     """Per-vertex coordinates (N, n) of a stage: the source moved by the stage's transform."""
@@ -100,18 +131,21 @@ def _stage_vertex_coords(scene, pas, draw, stage):
         src = transform.cartesian(transform.homogeneous(mesh.positions) @ world_view)
     rows = np.concatenate([src, np.zeros((src.shape[0], 3 - src.shape[1])), np.ones((src.shape[0], 1))], axis=1)
     moved = rows @ np.asarray(stage.transform, dtype=np.float64)
-    n = 3 if scene.texture(stage.sampler.texture).kind == "3d" else 2
+    n = 2 if scene.texture(stage.sampler.texture).kind == "2d" else 3
     return moved[:, :n]
 
 
 def _clip(scene, pas, draw):
     wv = transform.world_matrix(scene, draw) @ np.asarray(pas.view, dtype=np.float64)
-    return transform.homogeneous(draw.mesh.positions) @ wv @ np.asarray(pas.projection, dtype=np.float64)
+    with np.errstate(all="ignore"):
+        return transform.homogeneous(draw.mesh.positions) @ wv @ np.asarray(pas.projection, dtype=np.float64)
 
 
 def _inverse_rows(clip_tri: np.ndarray) -> np.ndarray:
     """(3, 3) inverse of the rows (X, Y, W): (x_ndc, y_ndc, 1)·M⁻¹ ∝ perspective-correct weights."""
     m = clip_tri[:, [0, 1, 3]]
+    if not np.all(np.isfinite(m)):
+        return np.zeros((3, 3))                  # an invalid triangle: never drawn
     with np.errstate(all="ignore"):
         try:
             inv = np.linalg.inv(m)
@@ -120,128 +154,137 @@ def _inverse_rows(clip_tri: np.ndarray) -> np.ndarray:
     return inv if np.all(np.isfinite(inv)) else np.linalg.pinv(m)
 
 
+# ---------------------------------------------------------------- coordinates and footprints
+
 def _coords_at(xp, xy, minv, cverts, size):
     """Coordinates at window xy (P, 2) of triangles (P, 3, 3 inverse rows; P, 3, n vertex coords)."""
-    w, h = size
+    w, h = size[0], size[1]
     ndc = xp.stack([2.0 * xy[:, 0] / w - 1.0, 1.0 - 2.0 * xy[:, 1] / h, xp.ones_like(xy[:, 0])], axis=1)
     b = xp.einsum("pi,pij->pj", ndc, minv)
     lam = b / xp.sum(b, axis=1, keepdims=True)
     return xp.einsum("pj,pjn->pn", lam, cverts)
 
 
-@jax.jit
-def _jacobian(xy, minv, cverts, size):
+def _footprint(xy, minv, cverts, size):
+    """Coordinates (P, n) and their exact Jacobian (P, n, 2) with respect to window (x, y)."""
     def one(p, m, c):
         return _coords_at(jnp, p[None], m[None], c[None], size)[0]
-    return jax.vmap(jax.jacfwd(one))(xy, minv, cverts)
+    return _coords_at(jnp, xy, minv, cverts, size), jax.vmap(jax.jacfwd(one))(xy, minv, cverts)
 
 
-def _bucket(n):
-    size = 64
-    while size < n:
-        size *= 2
-    return size
-
-
+@jax.jit
 def footprint(xy, minv, cverts, size):
-    """Coordinates (P, n) and their exact Jacobian (P, n, 2) with respect to window (x, y)."""
-    P = xy.shape[0]
-    pad = _bucket(P) - P
-    padded = [np.concatenate([a, np.repeat(a[-1:], pad, axis=0)]) for a in (xy, minv, cverts)]
-    J = np.asarray(_jacobian(*padded, jnp.asarray(size, dtype=jnp.float64)))[:P]
-    return _coords_at(np, xy, minv, cverts, size), J
+    """`_footprint` for P points of P triangles (tests and tools; the kernel inlines it)."""
+    return _footprint(xy, minv, cverts, jnp.asarray(size, dtype=jnp.float64))
 
 
-def quad_jacobians(xy, minv, cverts, size):
-    """The four Jacobians a 2×2-quad backend may use: x difference from the quad's top or bottom
-    row, y difference from its left or right column (coarse and fine derivatives both)."""
-    x0 = np.floor(xy[:, 0] / 2.0) * 2.0 + 0.5
-    y0 = np.floor(xy[:, 1] / 2.0) * 2.0 + 0.5
-    at = lambda dx, dy: _coords_at(np, np.stack([x0 + dx, y0 + dy], axis=1), minv, cverts, size)  # noqa: E731
+def quad_jacobians(xy, minv, cverts, size, k):
+    """The four Jacobians (per sample step) a 2×2-quad backend may use: x difference from the
+    quad's top or bottom row, y difference from its left or right column (coarse and fine
+    derivatives both); quads of samples of the k×k-supersampled grid."""
+    x0 = jnp.floor(xy[:, 0] * k / 2.0) * 2.0 + 0.5
+    y0 = jnp.floor(xy[:, 1] * k / 2.0) * 2.0 + 0.5
+    at = lambda dx, dy: _coords_at(jnp, jnp.stack([(x0 + dx) / k, (y0 + dy) / k], axis=1),  # noqa: E731
+                                   minv, cverts, size)
     c00, c10, c01, c11 = at(0, 0), at(1, 0), at(0, 1), at(1, 1)
-    out = []
-    for ddx in (c10 - c00, c11 - c01):
-        for ddy in (c01 - c00, c11 - c10):
-            out.append(np.stack([ddx, ddy], axis=2))
-    return out
+    return [jnp.stack([ddx, ddy], axis=2) for ddx in (c10 - c00, c11 - c01) for ddy in (c01 - c00, c11 - c10)]
 
 
 # ---------------------------------------------------------------- one stage, with its range
 
-def stage_range(prep, coords, J, quad_Js, snap_delta, precision: Precision):
-    """Ideal lookup (P, 4) and the lowest / highest colour (P, 4) the declared precision allows."""
-    P, n = coords.shape
-    ideal = ts.lookup(np, prep, coords, J, np.zeros(P))
-    sizes = prep.sizes[0].astype(np.float64) if not prep.texture.procedural else None
-    weight = 2.0 ** -precision.filter_weight_bits
-    moved = snap_delta * (np.abs(J[:, :, 0]) + np.abs(J[:, :, 1]))           # (P, n) vertex snap
-    if prep.texture.procedural:
-        delta = moved + COORD_FLOAT_ERROR * (1.0 + np.abs(coords))
-        dlod = 0.0
-    else:
-        delta = moved + (2.0 ** -precision.uv_subtexel_bits + weight) / sizes[None, :]
-        dlod = 2.0 ** -precision.lod_bits + weight
+def _footprint_matters(prep) -> bool:
+    """Whether the lookup reads the Jacobian or the LOD at all."""
     smp = prep.sampler
-    footprint_matters = not prep.texture.procedural and (
+    return not prep.texture.procedural and (
         smp.footprint != "mip" or smp.mip_filter != "none" or smp.max_anisotropy > 1.0
         or smp.min_filter != smp.mag_filter)
-    if not footprint_matters:                  # the lookup does not read J or the LOD at all
+
+
+def _variants(prep, coords, delta, jacobians, below, above, dlod):
+    """The range's lookups, batched: every Jacobian × LOD end × coordinate corner (a cube
+    lookup's face column stays)."""
+    P, n = coords.shape[0], prep.dims
+    cs, js, bs = [], [], []
+    for Jv in jacobians:
+        for bias in ((-below, above) if dlod else (jnp.zeros(P),)):
+            for corner in range(1 << n):
+                signs = np.array([1.0 if (corner >> k) & 1 else -1.0 for k in range(n)]
+                                 + [0.0] * (coords.shape[1] - n))
+                cs.append(coords + signs[None, :] * jnp.pad(delta, ((0, 0), (0, coords.shape[1] - n))))
+                js.append(Jv)
+                bs.append(bias)
+    out = ts.lookup(jnp, prep, jnp.concatenate(cs), jnp.concatenate(js), jnp.concatenate(bs))
+    return out.reshape(len(cs), P, 4), js, bs
+
+
+def stage_range(prep, coords, J, quad_Js, snap_delta, prec: PrecisionKey):
+    """Ideal lookup (P, 4) and the lowest / highest colour (P, 4) the declared precision allows."""
+    P, n = coords.shape[0], prep.dims
+    ideal = ts.lookup(jnp, prep, coords, J, jnp.zeros(P))
+    sizes = None if prep.texture.procedural else prep.sizes[0].astype(jnp.float64)
+    weight = 2.0 ** -prec.filter_weight_bits
+    moved = snap_delta * (jnp.abs(J[:, :, 0]) + jnp.abs(J[:, :, 1]))           # (P, n) vertex snap
+    if prep.texture.procedural:
+        delta = moved + COORD_FLOAT_ERROR * (1.0 + jnp.abs(coords))      # (never a cube)
         dlod = 0.0
-    jacobians = [J] + (list(quad_Js) if precision.derivative == "quad" and footprint_matters else [])
-    gl = precision.texture_latitude == "gl" and footprint_matters
-    below, above = (np.full(P, dlod), np.full(P, dlod))
+    else:
+        delta = moved + (2.0 ** -prec.uv_subtexel_bits + weight) / sizes[None, :]
+        dlod = 2.0 ** -prec.lod_bits + weight
+    matters = _footprint_matters(prep)
+    if not matters:
+        dlod = 0.0
+    jacobians = [J] + (list(quad_Js) if prec.derivative == "quad" and matters else [])
+    gl = prec.latitude == "gl" and matters
+    below, above = jnp.full(P, dlod), jnp.full(P, dlod)
     if gl:                                     # OpenGL 4.5 §8.14: ρ's approximation bounds
         lo_rho, hi_rho = _gl_rho_bounds(J * sizes[None, :, None])
         exact_rho = _rho(J * sizes[None, :, None])
-        below = below + np.log2(exact_rho / lo_rho)
-        above = above + np.log2(hi_rho / exact_rho)
-    lo, hi = ideal.copy(), ideal.copy()
-    for Jv in jacobians:
-        for bias in ((-below, above) if dlod else (np.zeros(P),)):
-            for corner in range(1 << n):
-                signs = np.array([1.0 if (corner >> k) & 1 else -1.0 for k in range(n)])
-                c = ts.lookup(np, prep, coords + signs[None, :] * delta, Jv, bias)
-                lo, hi = np.minimum(lo, c), np.maximum(hi, c)
-            if gl and smp.max_anisotropy > 1.0 and smp.footprint == "mip":
-                # EXT_texture_filter_anisotropic leaves the method open: isotropic filtering at
-                # the longer axis's LOD and at the shorter axis's bound what a method may return
-                for iso in _isotropic_ends(prep, Jv):
-                    c = ts.lookup(np, iso, coords, Jv, bias)
-                    lo, hi = np.minimum(lo, c), np.maximum(hi, c)
+        below = below + jnp.log2(exact_rho / lo_rho)
+        above = above + jnp.log2(hi_rho / exact_rho)
+    looked, js, bs = _variants(prep, coords, delta, jacobians, below, above, dlod)
+    lo, hi = jnp.minimum(ideal, looked.min(axis=0)), jnp.maximum(ideal, looked.max(axis=0))
+    smp = prep.sampler
+    if gl and smp.max_anisotropy > 1.0 and smp.footprint == "mip":
+        # EXT_texture_filter_anisotropic leaves the method open: isotropic filtering at the
+        # longer axis's LOD and at the shorter axis's bound what a method may return
+        pairs = js[::1 << n], bs[::1 << n]
+        for iso in (prep.isotropic(shorter_axis=False), prep.isotropic(shorter_axis=True)):
+            c = ts.lookup(jnp, iso, jnp.tile(coords, (len(pairs[0]), 1)), jnp.concatenate(pairs[0]),
+                          jnp.concatenate(pairs[1])).reshape(-1, P, 4)
+            lo, hi = jnp.minimum(lo, c.min(axis=0)), jnp.maximum(hi, c.max(axis=0))
     if _generated(prep):
-        # box-reduced levels are rounded to the texel format, ties as the implementation likes:
-        # one step either way wherever a generated level can contribute (the footprint > 1 texel)
-        rho = np.max(np.abs(J) * sizes[None, :, None], axis=(1, 2)) * 2.0 ** dlod
-        steps = 1.0
-        if precision.texture_latitude == "gl":
-            # glGenerateMipmap's filter is the implementation's: a texel k levels up may be
-            # k steps off (a recursive reduction's roundings accumulate)
-            steps = np.maximum(1.0, np.ceil(np.log2(np.maximum(rho, 1.0)) + 1.0))[:, None]
-        step = np.where((rho > 1.0)[:, None], steps / 255.0, 0.0)
-        lo, hi = lo - step, hi + step
+        lo, hi = _generated_steps(J, sizes, dlod, prec, lo, hi)
     if prep.texture.procedural:
         linear = _first_order(prep, coords, J, delta, dlod)
-        lo, hi = np.minimum(lo, ideal - linear), np.maximum(hi, ideal + linear)
+        lo, hi = jnp.minimum(lo, ideal - linear), jnp.maximum(hi, ideal + linear)
     return ideal, lo, hi
+
+
+def _generated_steps(J, sizes, dlod, prec, lo, hi):
+    """Box-reduced levels are rounded to the texel format, ties as the implementation likes:
+    one step either way wherever a generated level can contribute (the footprint > 1 texel)."""
+    rho = jnp.max(jnp.abs(J) * sizes[None, :, None], axis=(1, 2)) * 2.0 ** dlod
+    steps = 1.0
+    if prec.latitude == "gl":
+        # glGenerateMipmap's filter is the implementation's: a texel k levels up may be
+        # k steps off (a recursive reduction's roundings accumulate)
+        steps = jnp.maximum(1.0, jnp.ceil(jnp.log2(jnp.maximum(rho, 1.0)) + 1.0))[:, None]
+    step = jnp.where((rho > 1.0)[:, None], steps / 255.0, 0.0)
+    return lo - step, hi + step
 
 
 def _rho(jt):
     """OpenGL's exact ρ: the longer of the Jacobian's two columns (texels)."""
-    return np.maximum(np.sqrt(np.sum(jt[:, :, 0] ** 2, axis=1)), np.sqrt(np.sum(jt[:, :, 1] ** 2, axis=1)))
+    return jnp.maximum(jnp.sqrt(jnp.sum(jt[:, :, 0] ** 2, axis=1)), jnp.sqrt(jnp.sum(jt[:, :, 1] ** 2, axis=1)))
 
 
 def _gl_rho_bounds(jt):
     """OpenGL 4.5 §8.14 (eq. 8.7–8.8): ρ may be approximated by max(f_x, f_y) with
     max(|∂s/∂x|, |∂t/∂x|, …) ≤ f_x ≤ |∂s/∂x| + |∂t/∂x| + …; the bounds of that ρ."""
-    a = np.abs(jt)
-    lo = np.maximum(a[:, :, 0].max(axis=1), a[:, :, 1].max(axis=1))
-    hi = np.maximum(a[:, :, 0].sum(axis=1), a[:, :, 1].sum(axis=1))
-    return np.maximum(lo, 1e-300), np.maximum(hi, 1e-300)
-
-
-def _isotropic_ends(prep, J):
-    """The sampler without anisotropy, twice: at the longer axis's LOD and at the shorter's."""
-    return prep.isotropic(shorter_axis=False), prep.isotropic(shorter_axis=True)
+    a = jnp.abs(jt)
+    lo = jnp.maximum(a[:, :, 0].max(axis=1), a[:, :, 1].max(axis=1))
+    hi = jnp.maximum(a[:, :, 0].sum(axis=1), a[:, :, 1].sum(axis=1))
+    return jnp.maximum(lo, 1e-300), jnp.maximum(hi, 1e-300)
 
 
 def _generated(prep) -> bool:
@@ -254,86 +297,79 @@ def _generated(prep) -> bool:
 def _first_order(prep, coords, J, delta, dlod):
     """Σ_k |∂colour/∂coord_k|·δ_k + |∂colour/∂LOD|·δλ by forward-mode derivatives (jax.jvp)."""
     P, n = coords.shape
-    jc, jJ = jnp.asarray(coords), jnp.asarray(J)
-    f = lambda c, b: ts.lookup(jnp, prep, c, jJ, b)  # noqa: E731
-    total = np.zeros((P, 4))
-    zero_c, zero_b = jnp.zeros_like(jc), jnp.zeros(P)
+    f = lambda c, b: ts.lookup(jnp, prep, c, J, b)  # noqa: E731
+    total = jnp.zeros((P, 4))
+    zero_c, zero_b = jnp.zeros_like(coords), jnp.zeros(P)
     for k in range(n):
-        tangent = zero_c.at[:, k].set(jnp.asarray(delta[:, k]))
-        total += np.abs(np.asarray(jax.jvp(f, (jc, zero_b), (tangent, zero_b))[1]))
+        tangent = zero_c.at[:, k].set(delta[:, k])
+        total += jnp.abs(jax.jvp(f, (coords, zero_b), (tangent, zero_b))[1])
     if dlod:
-        total += np.abs(np.asarray(jax.jvp(f, (jc, zero_b), (zero_c, jnp.full(P, dlod)))[1]))
+        total += jnp.abs(jax.jvp(f, (coords, zero_b), (zero_c, jnp.full(P, dlod)))[1])
     return total
 
 
-def _combine_range(op, c, c_lo, c_hi, t, t_lo, t_hi):
-    """Ideal and range of one combine: the extremes of a multilinear op lie at the corners."""
-    ideal = ts.combine(np, op, c, t)
-    lo, hi = ideal.copy(), ideal.copy()
+def _combine(op, c, t, spec):
+    """One stage's combine (texture_sampling.combine), or the program's `seed`."""
+    if op == "seed":
+        return jnp.concatenate([jnp.clip(t[:, :3] * c[:, :3] + spec, 0.0, 1.0), t[:, 3:4]], axis=1)
+    return ts.combine(jnp, op, c, t)
+
+
+def _combine_range(op, c, c_lo, c_hi, t, t_lo, t_hi, spec):
+    """Ideal and range of one combine: the extremes of a multilinear op lie at the corners
+    (spec = the program's Spec and its lowest and highest value, for `seed`)."""
+    ideal = _combine(op, c, t, spec[0])
+    lo, hi = ideal, ideal
     for cc in (c_lo, c_hi):
         for trgb in (t_lo, t_hi):
             for ta in (t_lo, t_hi):
-                tt = np.concatenate([trgb[:, :3], ta[:, 3:4]], axis=1)
-                v = ts.combine(np, op, cc, tt)
-                lo, hi = np.minimum(lo, v), np.maximum(hi, v)
+                for sp in (spec[1:] if op == "seed" else spec[:1]):
+                    tt = jnp.concatenate([trgb[:, :3], ta[:, 3:4]], axis=1)
+                    v = _combine(op, cc, tt, sp)
+                    lo, hi = jnp.minimum(lo, v), jnp.maximum(hi, v)
     return ideal, lo, hi
 
 
-# ---------------------------------------------------------------- orchestration
+# ---------------------------------------------------------------- in the kernel
 
-def render(scene: Scene, precision: Precision, render_plain) -> Expectation:
-    """The Expectation of a textured scene; `render_plain` is the texture-free reference render."""
-    target = scene.target
-    if target.supersample != 1:
-        raise ValueError("the reference textures single-sample targets only (spec, Texturing)")
-    if any(scene.texture(st.sampler.texture).kind == "cube" for p in scene.passes for d in p.draws for st in d.stages):
-        raise NotImplementedError("cube textures are in the contract for environment mapping; "
-                                  "the texture family's reference does not sample them")
-    plain = render_plain(replace(scene, target=replace(target, color_format="rgba32f")), precision)
-    ids = _decode(render_plain(_id_scene(scene), precision).color_candidates)      # (K, H, W)
-    cf = plain.color_candidates                                                      # (K, H, W, 4)
-    sens_f = plain.color_sensitivity if plain.color_sensitivity is not None else np.zeros_like(cf[0])
-    exact = np.array(cf)
-    lo_all = np.clip(cf - sens_f[None], 0.0, 1.0)
-    hi_all = np.clip(cf + sens_f[None], 0.0, 1.0)
+def _stage(entry, prec, tables, env, t, slot, xy, K, spec, carry):
+    """One stage at the window's samples xy (P, 2): lookup range, then the combine range of
+    the colour so far (K·P, 4 per candidate) with it."""
+    key, op, n = entry
+    prep = ts.Prepared.bound(key, tables)
+    size, k = env["size"], env["k"]
+    P = xy.shape[0]
+    minv = jnp.broadcast_to(t["tminv"], (P, 3, 3))
+    cv = jnp.broadcast_to(t["tcv"][slot][:, :n], (P, 3, n))
+    coords, J = _footprint(xy, minv, cv, size)
+    J = J / k                                  # per sample step of the k×k grid
+    quads = quad_jacobians(xy, minv, cv, size, k)
+    if prep.texture.kind == "cube":            # the direction's face, (s, t) and footprint there
+        coords, (J, *quads) = ts.cube_face(coords, [J, *quads])
+    tex = stage_range(prep, coords, J, quads, env["sens_delta"], prec)
+    tex = [jnp.tile(a, (K, 1)) for a in tex]   # the same lookup for every candidate
+    return _combine_range(op, *carry, *tex, spec)
 
-    tris = _triangles(scene)
-    K, H, W = ids.shape
-    wanted = np.unique(ids)
-    wanted = wanted[wanted > 0]
-    snap_delta = plain.info.get("delta_px", 0.0)
-    cache = {}
-    for number in wanted:
-        pas, draw, tri = tris[number - 1]
-        if not draw.stages:
-            continue
-        kk, yy, xx = np.nonzero(ids == number)
-        xy = np.stack([xx + 0.5, yy + 0.5], axis=1).astype(np.float64)
-        minv = np.repeat(_inverse_rows(_clip(scene, pas, draw)[tri])[None], xy.shape[0], axis=0)
-        c, c_lo, c_hi = cf[kk, yy, xx], lo_all[kk, yy, xx], hi_all[kk, yy, xx]
-        for stage in draw.stages:
-            key = id(stage)
-            if key not in cache:
-                cache[key] = ts.Prepared(scene.texture(stage.sampler.texture), stage.sampler)
-            cverts = np.repeat(_stage_vertex_coords(scene, pas, draw, stage)[tri][None], xy.shape[0], axis=0)
-            coords, J = footprint(xy, minv, cverts, (W, H))
-            quads = quad_jacobians(xy, minv, cverts, (W, H))
-            t, t_lo, t_hi = stage_range(cache[key], coords, J, quads, snap_delta, precision)
-            c, c_lo, c_hi = _combine_range(stage.combine, c, c_lo, c_hi, t, t_lo, t_hi)
-        exact[kk, yy, xx] = c
-        lo_all[kk, yy, xx] = c_lo
-        hi_all[kk, yy, xx] = c_hi
 
-    fmt = target.color_format
-    colors = quantize.quantize_color(exact, fmt)
-    spread = np.max(np.maximum(hi_all - exact, exact - lo_all), axis=0)             # (H, W, 4)
-    tol = ambiguity.color_tolerance(colors[0], spread, fmt, precision)
-    amb = ambiguity.disagreement(colors, tol) | plain.ambiguous
-    if plain.depth_candidates is not None and plain.depth_tolerance is not None:
-        amb = amb | ambiguity.disagreement(plain.depth_candidates, plain.depth_tolerance)
-    info = dict(plain.info, textured_triangles=int(sum(1 for n in wanted if tris[n - 1][1].stages)))
-    return Expectation(color=colors[0], color_candidates=colors, color_tolerance=tol, ambiguous=amb,
-                       color_exact=np.clip(exact[0], 0.0, 1.0), color_sensitivity=spread,
-                       color_step=quantize.color_step(fmt), depth=plain.depth,
-                       depth_candidates=plain.depth_candidates, depth_tolerance=plain.depth_tolerance,
-                       stencil=plain.stencil, info=info)
+def apply(env, t, plan, X, Y, col, scol, spec, sspec):
+    """The draw's texture stages at one window of samples, every candidate: col and scol
+    (4, K, wh, ww), the shaded colour and its sensitivity, become the textured colour and
+    its spread (the largest distance from it to either end of its range). spec and sspec
+    (3, wh, ww): the program's interpolated Spec and its sensitivity (its `seed` stage)."""
+    prec, entries, slots = plan
+    K, wh, ww = col.shape[1:]
+    xy = jnp.stack([jnp.broadcast_to(X, (wh, ww)), jnp.broadcast_to(Y, (wh, ww))], axis=-1).reshape(-1, 2)
+    flat = lambda a: jnp.moveaxis(a, 0, -1).reshape(-1, a.shape[0])     # noqa: E731  (K·P, channels)
+    spec = [jnp.tile(flat(a), (K, 1)) for a in (spec, jnp.clip(spec - sspec, 0.0, 1.0),
+                                                 jnp.clip(spec + sspec, 0.0, 1.0))]
+    c = flat(col)
+    s = flat(jnp.broadcast_to(jnp.max(scol, axis=1, keepdims=True), scol.shape))
+    carry = (c, jnp.clip(c - s, 0.0, 1.0), jnp.clip(c + s, 0.0, 1.0))
+    for slot in range(slots):
+        branches = [lambda carry: carry] + [
+            partial(_stage, entry, prec, env["tex"][i], env, t, slot, xy, K, spec) for i, entry in enumerate(entries)]
+        carry = lax.switch(t["tplan"][slot] + 1, branches, carry)
+    c, lo, hi = carry
+    spread = jnp.maximum(hi - c, c - lo)
+    back = lambda a: jnp.moveaxis(a.reshape(K, wh, ww, 4), -1, 0)       # noqa: E731
+    return back(c), back(spread)

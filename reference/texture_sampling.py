@@ -10,8 +10,10 @@ from __future__ import annotations
 
 import copy
 import math
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
+import jax
+import jax.numpy as jnp
 import numpy as np
 
 from conformance.contract.texture import Sampler, Texture, mip_sizes
@@ -44,7 +46,7 @@ def mip_chain(texture: Texture) -> list:
     """Levels 0..q as float64 arrays: given levels as they are, `auto` by 2×2(×2) box reduction."""
     levels = texture.given_levels()
     if texture.mipmaps == "auto":
-        axes = (0, 1, 2) if texture.kind == "3d" else (0, 1)
+        axes = {"3d": (0, 1, 2), "cube": (1, 2)}.get(texture.kind, (0, 1))
         for _ in mip_sizes(texture.size)[1:]:
             levels.append(_store(_box_halve(levels[-1], axes), texture.format))
     return levels
@@ -84,12 +86,51 @@ def _pad(levels):
     return out
 
 
+@dataclass(frozen=True)
+class TextureInfo:
+    """What lookups need to know of a texture besides its tables (static under `jit`)."""
+    kind: str
+    format: str
+    mipmaps: str            # "none", "auto" or "given"
+    pattern: str
+    size: tuple
+
+    @property
+    def procedural(self) -> bool:
+        return self.pattern != "none"
+
+
+@dataclass(frozen=True)
+class SamplerInfo:
+    """A sampler's filtering state, hashable (static under `jit`; the contract's is not)."""
+    min_filter: str
+    mag_filter: str
+    mip_filter: str
+    wrap: tuple
+    max_anisotropy: float
+    footprint: str
+
+
 class Prepared:
-    """What lookups of one texture need, built once per render."""
+    """What lookups of one texture need, built once per render: `texture` and `sampler` (static
+    descriptions) and the tables (`levels`, `sizes`, `sat`, the pattern's `frequency` and
+    `colors`), numpy arrays here or, after `bound`, the traced arrays of a jitted program."""
+
+    shorter_axis = False     # isotropic LOD from the footprint's shorter axis (the gl envelope)
 
     def __init__(self, texture: Texture, sampler: Sampler):
-        self.texture, self.sampler = texture, sampler
-        self.dims = 3 if texture.kind == "3d" else 2
+        mip = texture.mipmaps if isinstance(texture.mipmaps, str) else "given"
+        self.texture = TextureInfo(texture.kind, texture.format, mip, texture.pattern,
+                                   tuple(int(s) for s in texture.size))
+        # a cube face is read clamped to its edges (docs/spec.md, "Texturing": cube textures)
+        wrap = ("clamp", "clamp", sampler.wrap[2]) if texture.kind == "cube" else tuple(sampler.wrap)
+        self.sampler = SamplerInfo(sampler.min_filter, sampler.mag_filter, sampler.mip_filter,
+                                   wrap, float(sampler.max_anisotropy), sampler.footprint)
+        self.dims = 3 if texture.kind == "3d" else 2       # a cube is looked up on a 2D face
+        self.rip_shape = None
+        self.names = ("frequency", "colors")
+        self.frequency = np.asarray(texture.frequency, dtype=np.float64)
+        self.colors = np.asarray(texture.colors, dtype=np.float64)
         if texture.procedural:
             return
         if sampler.footprint == "ripmap":
@@ -100,12 +141,31 @@ class Prepared:
         else:
             chain = mip_chain(texture) if sampler.mip_filter != "none" else [texture.base()]
             self.levels = _pad(chain)
-            # sizes per level in (w, h[, d]) order, matching coordinate order (u, v[, w])
-            self.sizes = np.array([lvl.shape[-2::-1] for lvl in chain], dtype=np.int64)
+            # sizes per level in (w, h[, d]) order, matching coordinate order (u, v[, w]); a
+            # cube's levels are (6, h, w, 4), looked up as 2D faces
+            self.sizes = np.array([lvl.shape[-2:-4:-1] if texture.kind == "cube" else lvl.shape[-2::-1]
+                                   for lvl in chain], dtype=np.int64)
+        self.names += ("levels", "sizes")
         if sampler.footprint == "sat":
             self.sat = summed_area(_periodic(texture.base(), sampler.wrap))
+            self.names += ("sat",)
 
-    shorter_axis = False     # isotropic LOD from the footprint's shorter axis (the gl envelope)
+    def key(self) -> tuple:
+        """The static part: equal keys (and table shapes) share one compiled program."""
+        return (self.texture, self.sampler, self.dims, self.rip_shape, self.names,
+                tuple(np.shape(getattr(self, n)) for n in self.names))
+
+    def tables(self) -> dict:
+        return {n: getattr(self, n) for n in self.names}
+
+    @classmethod
+    def bound(cls, key: tuple, tables: dict) -> "Prepared":
+        """A Prepared of `key` over the given (traced) tables, inside a jitted program."""
+        out = cls.__new__(cls)
+        out.texture, out.sampler, out.dims, out.rip_shape, out.names, _ = key
+        for name in out.names:
+            setattr(out, name, tables[name])
+        return out
 
     def isotropic(self, shorter_axis: bool) -> "Prepared":
         """The same tables, the sampler without anisotropy, its LOD from the longer (OpenGL) or
@@ -116,13 +176,8 @@ class Prepared:
         return other
 
     def array(self, xp, name):
-        """A table as `xp` arrays (jax.numpy ones are made once, for the jvp path)."""
-        if xp is np:
-            return getattr(self, name)
-        key = "_jnp_" + name
-        if not hasattr(self, key):
-            setattr(self, key, xp.asarray(getattr(self, name)))
-        return getattr(self, key)
+        """A table as an `xp` array."""
+        return getattr(self, name) if xp is np else xp.asarray(getattr(self, name))
 
 
 def _periodic(base, wrap):
@@ -146,9 +201,12 @@ def wrap_index(xp, i, n, mode):
     return xp.where(j < n, j, 2 * n - 1 - j)
 
 
-def _fetch(xp, prep, level, idx):
-    """Texels (P, 4) at integer indices idx (list of n arrays, u first) of per-lookup `level`."""
+def _fetch(xp, prep, level, idx, face=None):
+    """Texels (P, 4) at integer indices idx (list of n arrays, u first) of per-lookup `level`
+    (and cube `face`)."""
     levels = prep.array(xp, "levels")
+    if face is not None:
+        return levels[level, face, idx[1], idx[0]]
     if prep.dims == 3:
         return levels[level, idx[2], idx[1], idx[0]]
     return levels[level, idx[1], idx[0]]
@@ -159,10 +217,11 @@ def filter_level(xp, prep, level, coords, filt):
     wrap = prep.sampler.wrap
     size = prep.sizes[level]                                  # (P, n)
     n = prep.dims
+    face = coords[:, 2].astype(np.int64) if prep.texture.kind == "cube" else None
     s = [coords[:, k] * size[:, k] for k in range(n)]
     if filt == "nearest":
         idx = [wrap_index(xp, xp.floor(s[k]).astype(np.int64), size[:, k], wrap[k]) for k in range(n)]
-        return _fetch(xp, prep, level, idx)
+        return _fetch(xp, prep, level, idx, face)
     base = [xp.floor(s[k] - 0.5) for k in range(n)]
     frac = [s[k] - 0.5 - base[k] for k in range(n)]
     base = [b.astype(np.int64) for b in base]
@@ -173,7 +232,7 @@ def filter_level(xp, prep, level, coords, filt):
             bit = (corner >> k) & 1
             idx.append(wrap_index(xp, base[k] + bit, size[:, k], wrap[k]))
             weight = weight * (frac[k] if bit else 1.0 - frac[k])
-        out = out + weight[:, None] * _fetch(xp, prep, level, idx)
+        out = out + weight[:, None] * _fetch(xp, prep, level, idx, face)
     return out
 
 
@@ -217,7 +276,7 @@ def lookup(xp, prep, coords, jac, bias):
     """The sampler's colour (P, 4) at coords with footprint Jacobian jac and LOD bias."""
     s = prep.sampler
     if prep.texture.procedural:
-        return procedural(xp, prep.texture, coords)
+        return procedural(xp, prep.texture, coords, prep.array(xp, "frequency"), prep.array(xp, "colors"))
     jt = _texel_jacobian(prep, jac)
     if s.footprint == "sat":
         return _sat_lookup(xp, prep, coords, jt)
@@ -240,12 +299,19 @@ def _anisotropic(xp, prep, coords, jac, lx, ly, bias):
     count = xp.clip(xp.ceil(ratio - 1e-9), 1, cap)
     lam = _log2(xp, xp.maximum(pmin, pmax / cap)) + bias
     major = xp.where((lx >= ly)[:, None], jac[:, :, 0], jac[:, :, 1])       # (P, n) normalised
+    P = coords.shape[0]
+    if coords.shape[1] > major.shape[1]:          # a cube lookup's face column does not move
+        major = xp.concatenate([major, xp.zeros((P, coords.shape[1] - major.shape[1]))], axis=1)
+    taps = xp.arange(cap, dtype=np.float64)[:, None]                           # (cap, 1)
+    inside = taps < count[None, :]                                             # (cap, P)
+    t = (taps + 0.5) / count[None, :] - 0.5
+    c = coords[None] + xp.where(inside, t, 0.0)[:, :, None] * major[None]      # (cap, P, n)
+    # every tap of every lookup in one call (one gather per texel corner, not one per tap)
+    looked = _mip_lookup(xp, prep, c.reshape(cap * P, -1), xp.tile(lam, cap)).reshape(cap, P, 4)
+    looked = xp.where(inside[:, :, None], looked, 0.0)
     out = 0.0
-    for i in range(cap):
-        t = (i + 0.5) / count - 0.5
-        inside = (i < count)[:, None]
-        c = coords + xp.where(inside, t[:, None], 0.0) * major
-        out = out + xp.where(inside, _mip_lookup(xp, prep, c, lam), 0.0)
+    for i in range(cap):                          # summed in tap order, as the lecture's loop
+        out = out + looked[i]
     return out / count[:, None]
 
 
@@ -326,15 +392,67 @@ def _sat_lookup(xp, prep, coords, jt):
     return total / (4.0 * hu * hv)[:, None]
 
 
+# ---------------------------------------------------------------- cube maps
+
+def cube_coords(xp, r):
+    """(face, s, t) of OpenGL's cube map selection table for directions r (3, …): the major
+    axis picks the face (+x −x +y −y +z −z = 0..5; ties go to x, then y), sc and tc as the
+    table gives (OpenGL 4.6 §8.13, Table 8.19)."""
+    ax, ay, az = xp.abs(r[0]), xp.abs(r[1]), xp.abs(r[2])
+    xmaj = (ax >= ay) & (ax >= az)
+    ymaj = ~xmaj & (ay >= az)
+    px, py, pz = r[0] >= 0, r[1] >= 0, r[2] >= 0
+    face = xp.where(xmaj, xp.where(px, 0, 1), xp.where(ymaj, xp.where(py, 2, 3), xp.where(pz, 4, 5)))
+    sc = xp.where(xmaj, xp.where(px, -r[2], r[2]), xp.where(ymaj, r[0], xp.where(pz, r[0], -r[0])))
+    tc = xp.where(xmaj, -r[1], xp.where(ymaj, xp.where(py, r[2], -r[2]), -r[1]))
+    ma = xp.where(xmaj, ax, xp.where(ymaj, ay, az))
+    ma = xp.where(ma > 0, ma, 1.0)
+    return face, 0.5 * (sc / ma + 1.0), 0.5 * (tc / ma + 1.0)
+
+
+def cube_face(directions, jacobians):
+    """A cube stage's lookup coordinates: directions (P, 3) → (s, t, face) (P, 3), and each of
+    `jacobians` (P, 3, 2) of the direction carried onto the face (P, 2, 2) by the chain rule."""
+    face, s, t = cube_coords(jnp, directions.T)
+    dst = jax.vmap(jax.jacfwd(lambda d: jnp.stack(cube_coords(jnp, d)[1:])))(directions)      # (P, 2, 3)
+    coords = jnp.stack([s, t, face.astype(jnp.float64) + 0.5], axis=1)
+    return coords, [jnp.einsum("pij,pjk->pik", dst, J) for J in jacobians]
+
+
+# ---------------------------------------------------------------- level 0 of a stack
+
+_LEVEL0 = (TextureInfo("cube", "rgba32f", "none", "none", (0, 0)),
+           SamplerInfo("linear", "linear", "none", ("clamp", "clamp", "clamp"), 1.0, "mip"),
+           2, None, ("levels", "sizes"), ())
+
+
+def level0_bilinear(stack, index, face, w, h, s, t):
+    """The bilinear, clamped-to-edge lookup of level 0 that environment maps, height textures
+    and the lecture's program read (docs/spec.md): `filter_level` on texture `index` of the
+    stack (T, 6, S, S, 4) (a 2d texture is face 0), w × h texels, at (s, t) and `face` (arrays
+    of the samples' shape). Returns (4, …); differentiable in s and t."""
+    shape = jnp.shape(s)
+    T = stack.shape[0]
+    sizes = jnp.broadcast_to(jnp.stack([w, h]).astype(jnp.int64)[None], (T, 2))
+    prep = Prepared.bound(_LEVEL0, {"levels": stack, "sizes": sizes})
+    face = jnp.broadcast_to(face, shape).astype(jnp.float64) + 0.5
+    coords = jnp.stack([jnp.ravel(s), jnp.ravel(t), jnp.ravel(face)], axis=1)
+    level = jnp.broadcast_to(index, coords.shape[:1]).astype(jnp.int64)
+    out = filter_level(jnp, prep, level, coords, "linear")
+    return jnp.moveaxis(out.reshape(shape + (4,)), -1, 0)
+
+
 # ---------------------------------------------------------------- procedural
 
-def procedural(xp, texture: Texture, coords):
+def procedural(xp, texture, coords, frequency=None, colors=None):
     """checker: colors[(Σ⌊f_k p_k⌋) mod 2]; sine: mix by ½ + ½ sin(2π Σ f_k p_k);
     rings: mix by ½ + ½ sin(2π √((f₀p₀)² + (f₁p₁)²)). p = the stage's coordinates."""
     n = coords.shape[1]
-    f = np.asarray(texture.frequency, dtype=np.float64)[:n]
+    frequency = texture.frequency if frequency is None else frequency
+    colors = texture.colors if colors is None else colors
+    f = xp.asarray(frequency, dtype=np.float64)[:n]
     fp = coords * f[None, :]
-    c0, c1 = (np.asarray(c, dtype=np.float64) for c in texture.colors)
+    c0, c1 = xp.asarray(colors, dtype=np.float64)[0], xp.asarray(colors, dtype=np.float64)[1]
     if texture.pattern == "checker":
         t = xp.mod(xp.sum(xp.floor(fp), axis=1), 2.0)
     elif texture.pattern == "sine":

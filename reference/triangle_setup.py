@@ -29,7 +29,7 @@ from conformance.contract.advanced import HEIGHTS, SURFACES
 from conformance.contract.precision import Precision
 from conformance.contract.scene import CULL_MODES, DEPTH_FUNCS, Scene
 
-from . import bump, envmap, fragment_rows, lighting, transform
+from . import bump, envmap, fragment_rows, lighting, texture, transform
 from .assembly import triangle_indices
 
 SHADE_INTERP, SHADE_FLAT, SHADE_PHONG, SHADE_BUMP, SHADE_ENV, SHADE_SEED = 0, 1, 2, 3, 4, 5
@@ -40,7 +40,7 @@ GRID_NOISE = 2.0 ** -32         # float64 noise below this (relative) is snapped
 
 FIELDS = ("V", "cr", "det", "q", "z", "attrs", "mat", "lkind", "lvec", "lcol", "nl", "shade",
           "valid", "cull", "test", "func", "write", "delta", "clear_c", "clear_d", "bbox", "gid",
-          "nl_eps", "bump", "env") + fragment_rows.FIELDS
+          "nl_eps", "bump", "env") + fragment_rows.FIELDS + texture.FIELDS
 
 
 @dataclass
@@ -140,11 +140,11 @@ def _empty(n: int) -> dict:
             "clear_c": np.zeros(n, b), "clear_d": np.zeros(n, b), "bbox": np.zeros((n, 4), f8),
             "gid": np.full(n, -1, i4), "nl_eps": np.zeros(n, f8),
             "bump": np.zeros((n, bump.N_PARAMS), f8), "env": np.zeros((n, envmap.N_PARAMS), f8), "_key": np.full((n, 13), np.nan, f8),
-            **fragment_rows.empty(n)}
+            **fragment_rows.empty(n), **texture.empty(n)}
 
 
 def _draw_rows(scene: Scene, pas, draw, lights, snap: SnapModel, has_depth: bool,
-               chain_ids: dict) -> dict | None:
+               chain_ids: dict, plan) -> dict | None:
     mesh = draw.mesh
     tri = triangle_indices(mesh)
     if tri.shape[0] == 0:
@@ -216,22 +216,10 @@ def _draw_rows(scene: Scene, pas, draw, lights, snap: SnapModel, has_depth: bool
         rows["bump"][:] = _bump_params(scene, draw.bump, mesh.uvs, world_view, snap)
     if shade == SHADE_ENV:
         rows["env"][:] = _env_params(scene, draw.envmap)
-    if shade == SHADE_SEED:
-        w, h = scene.texture(draw.program.texture).size
-        names = [t.name for t in envmap.textures_used(scene)]
-        rows["env"][:, :4] = (3.0, names.index(draw.program.texture), w, h)
     fragment_rows.fill(rows, draw.state, scene.target)
+    texture.fill(rows, plan, pas, draw, tri)     # the stages (the program's texture is one)
     if shade in (SHADE_PHONG, SHADE_BUMP, SHADE_ENV):
-        # N·L at a sample moves with the snap: bound |∇N| by the normals' spread over the
-        # shortest edge (pixels) of the triangle.
-        tn = N[tri]
-        spread = np.max(np.linalg.norm(tn[:, :, None] - tn[:, None, :], axis=-1), axis=(1, 2))
-        Xw = np.stack([V[..., 0] / np.where(V[..., 2] != 0, V[..., 2], 1.0),
-                       V[..., 1] / np.where(V[..., 2] != 0, V[..., 2], 1.0)], axis=-1)
-        edges = np.linalg.norm(Xw - np.roll(Xw, 1, axis=1), axis=-1).min(axis=1)
-        with np.errstate(all="ignore"):
-            grad = np.where(np.isfinite(edges), spread / np.maximum(edges, 1e-3), spread)
-        rows["nl_eps"][:] = np.where(valid, snap.nl_eps + snap.delta * grad, 0.0)
+        rows["nl_eps"][:] = _nl_eps(N[tri], V, valid, snap)
     # Geometry key: the same input vertices through the same matrices. GL's invariance rule
     # makes such a triangle produce the very same depths every time it is drawn, so a depth
     # tie with itself is exact and not a z-fighting ambiguity.
@@ -240,6 +228,18 @@ def _draw_rows(scene: Scene, pas, draw, lights, snap: SnapModel, has_depth: bool
     rows["_key"][:, 0] = chain_ids.setdefault(chain, len(chain_ids))
     rows["_key"][:, 1:] = p4[tri].reshape(n, 12)
     return rows
+
+
+def _nl_eps(tn, V, valid, snap: SnapModel) -> np.ndarray:
+    """N·L at a sample moves with the snap: bound |∇N| by the normals' spread over the
+    shortest edge (pixels) of the triangle."""
+    spread = np.max(np.linalg.norm(tn[:, :, None] - tn[:, None, :], axis=-1), axis=(1, 2))
+    Xw = np.stack([V[..., 0] / np.where(V[..., 2] != 0, V[..., 2], 1.0),
+                   V[..., 1] / np.where(V[..., 2] != 0, V[..., 2], 1.0)], axis=-1)
+    edges = np.linalg.norm(Xw - np.roll(Xw, 1, axis=1), axis=-1).min(axis=1)
+    with np.errstate(all="ignore"):
+        grad = np.where(np.isfinite(edges), spread / np.maximum(edges, 1e-3), spread)
+    return np.where(valid, snap.nl_eps + snap.delta * grad, 0.0)
 
 
 def _bump_params(scene, bp, uvs, world_view, snap: SnapModel) -> np.ndarray:
@@ -297,15 +297,16 @@ def _env_params(scene, env) -> np.ndarray:
                      *np.asarray(env.bump_matrix, dtype=np.float64).reshape(4)])
 
 
-def build_table(scene: Scene, snap: SnapModel) -> dict:
+def build_table(scene: Scene, snap: SnapModel, plan) -> dict:
     """All triangles of all passes in drawing order; a pass's clears ride on its first row
-    (a pass without triangles contributes one invisible row that only clears)."""
+    (a pass without triangles contributes one invisible row that only clears). `plan`
+    (texture.Plan) collects the scene's texture stages as the rows name them."""
     has_depth = scene.target.depth_format != "none"
     parts, chain_ids = [], {}
     for pas in scene.passes:
         lights = transform.lights_to_view(pas.lights, np.asarray(pas.view, dtype=np.float64))
         rows = [r for d in pas.draws
-                if (r := _draw_rows(scene, pas, d, lights, snap, has_depth, chain_ids))]
+                if (r := _draw_rows(scene, pas, d, lights, snap, has_depth, chain_ids, plan))]
         block = _concat(rows) if rows else _empty(1)
         block["clear_c"][0] = "color" in pas.clear
         block["clear_d"][0] = "depth" in pas.clear

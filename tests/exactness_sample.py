@@ -9,6 +9,7 @@ and for the cases in FULL the arrays themselves: colour and candidates as 8-bit 
 tolerance, exact colour, sensitivity and depth in float64.
 
     PYTHONPATH=$PWD python -m tests.exactness_sample      # rewrite tests/data/exactness_sample.npz
+    PYTHONPATH=$PWD python -m tests.exactness_sample --update CASE ...   # re-render these only
 
 (The committed file was written by main's reference before issue 19 moved texturing into the
 kernel: `git archive <commit> reference | tar -x -C DIR`, then PYTHONPATH=DIR:$PWD.)
@@ -99,7 +100,26 @@ def arrays(case: str, expectation) -> dict:
     return out
 
 
+def update(names: list) -> int:
+    """Re-render only `names` with the current reference and replace their entries (for a change
+    shown to correct the old Expectation; the commit says why)."""
+    from reference import render
+    old = dict(np.load(PATH))
+    known = [str(n) for n in old["names"]]
+    chosen = dict(cases())
+    for case in names:
+        exp = render(chosen[case], PRECISION)
+        old["sums"][known.index(case)] = summary(exp)
+        if is_full(case):
+            old.update(arrays(case, exp))
+        print("updated", case)
+    np.savez_compressed(PATH, **old)
+    return 0
+
+
 def main() -> int:
+    if sys.argv[1:2] == ["--update"]:
+        return update(sys.argv[2:])
     from reference import render
     data, times = {}, {}
     names, sums = [], []

@@ -32,8 +32,39 @@ def test_expectation_unchanged(case):
     got, want = S.summary(exp), DATA["sums"][i]
     for field, g, w in zip(S.FIELDS, got, want):
         assert np.isnan(g).all() == np.isnan(w).all(), f"{case}: {field} present/absent changed"
-        if not np.isnan(w).all():
+        if not np.isnan(w).all() and not S.is_full(case):
             np.testing.assert_allclose(g, w, rtol=1e-12, atol=1e-12, err_msg=f"{case}: {field} (sums)")
     if S.is_full(case):
+        ties = _rounding_ties(exp)
         for key, value in S.arrays(case, exp).items():
-            np.testing.assert_allclose(value, DATA[key], rtol=0, atol=1e-12, err_msg=key)
+            want = DATA[key]
+            field = key.split("|")[1]
+            if ties is not None and field in TIE_FIELDS:
+                value, want = _outside(ties, field, value), _outside(ties, field, want)
+            np.testing.assert_allclose(value, want, rtol=0, atol=1e-12, err_msg=key)
+
+
+# A colour whose exact value lies within float64 noise of a rounding boundary (k + ½)/255 may
+# round either way when the same formula is evaluated in another order (numpy then, XLA now):
+# there the 8-bit colour, its candidates, the tolerance built from it and the ambiguity are not
+# compared; everything else is.
+TIE_FIELDS = ("color", "color_candidates", "color_tolerance", "ambiguous")
+
+
+def _rounding_ties(exp):
+    """(H, W, 4) True where the exact colour is within 1e-9 of an 8-bit rounding boundary."""
+    if exp.color_exact is None or not exp.color_step:
+        return None
+    x = exp.color_exact * 255.0
+    return np.abs(x - np.floor(x) - 0.5) < 1e-9
+
+
+def _outside(ties, field, a):
+    a = np.array(a, dtype=np.float64)
+    if field == "ambiguous":
+        a[ties.any(axis=-1)] = 0
+    elif field == "color_candidates":
+        a[:, ties] = 0
+    else:
+        a[ties] = 0
+    return a
