@@ -252,7 +252,10 @@ def _mip_lookup(xp, prep, coords, lam):
     filter on level 0 (mip none), the nearest level (⌈λ + ½⌉ − 1) or two levels blended."""
     s = prep.sampler
     q = prep.sizes.shape[0] - 1
-    mag = filter_level(xp, prep, xp.zeros(lam.shape, dtype=np.int64), coords, s.mag_filter)
+    # with min = mag filter, every mip mode reads level 0 with weight 1 at λ ≤ 0: the minified
+    # value is the magnified one exactly, so the mag lookup is not made
+    mag = (None if s.min_filter == s.mag_filter
+           else filter_level(xp, prep, xp.zeros(lam.shape, dtype=np.int64), coords, s.mag_filter))
     if s.mip_filter == "none":
         minified = filter_level(xp, prep, xp.zeros(lam.shape, dtype=np.int64), coords, s.min_filter)
     elif s.mip_filter == "nearest":
@@ -265,7 +268,7 @@ def _mip_lookup(xp, prep, coords, lam):
         f = (lc - d1)[:, None]
         minified = ((1.0 - f) * filter_level(xp, prep, d1, coords, s.min_filter)
                     + f * filter_level(xp, prep, d2, coords, s.min_filter))
-    return xp.where((lam > 0.0)[:, None], minified, mag)
+    return minified if mag is None else xp.where((lam > 0.0)[:, None], minified, mag)
 
 
 def _axis_lengths(xp, jt):

@@ -2,7 +2,10 @@
 cases (tests/exactness_sample.py: every texture case, the advanced family's textured scenes, a
 few core and fragment ones) is what the committed file says — the arrays of the cases kept in
 full to 1e-12, every field's sums for the others. A change must be shown to correct the old
-answer and the file regenerated with it (`python -m tests.exactness_sample`)."""
+answer and the file regenerated with it (`python -m tests.exactness_sample`). A plain run checks
+a subset; CONFORMANCE_EXACTNESS=all checks every case (run it when the reference changes)."""
+import os
+
 import numpy as np
 import pytest
 
@@ -17,6 +20,16 @@ def _names():
     return [] if DATA is None else [str(n) for n in DATA["names"]]
 
 
+def _checked():
+    """The cases this run renders: all with CONFORMANCE_EXACTNESS=all (each new sampler state
+    compiles a kernel, minutes in all), else the FULL list and the first case of each feature."""
+    names = _names()
+    if os.environ.get("CONFORMANCE_EXACTNESS") == "all":
+        return names
+    firsts = {n.split("/")[0]: n for n in reversed(names)}
+    return [n for n in names if n in S.FULL or n in firsts.values()]
+
+
 def test_the_sample_is_committed_and_covers_the_texture_family():
     assert DATA is not None, f"{S.PATH} is missing: run python -m tests.exactness_sample"
     names = _names()
@@ -25,7 +38,7 @@ def test_the_sample_is_committed_and_covers_the_texture_family():
     assert set(S.FULL) <= set(names)
 
 
-@pytest.mark.parametrize("case", _names())
+@pytest.mark.parametrize("case", _checked())
 def test_expectation_unchanged(case):
     exp = render(CASES[case], S.PRECISION)
     i = _names().index(case)
