@@ -220,14 +220,20 @@ def _draw_rows(scene: Scene, pas, draw, lights, snap: SnapModel, has_depth: bool
     texture.fill(rows, plan, pas, draw, tri)     # the stages (the program's texture is one)
     if shade in (SHADE_PHONG, SHADE_BUMP, SHADE_ENV):
         rows["nl_eps"][:] = _nl_eps(N[tri], V, valid, snap)
-    # Geometry key: the same input vertices through the same matrices. GL's invariance rule
-    # makes such a triangle produce the very same depths every time it is drawn, so a depth
-    # tie with itself is exact and not a z-fighting ambiguity.
+    rows["_key"][:] = _geometry_key(scene, pas, draw, p4[tri], chain_ids)
+    return rows
+
+
+def _geometry_key(scene, pas, draw, corners, chain_ids: dict) -> np.ndarray:
+    """Geometry key: the same input vertices through the same matrices. GL's invariance rule
+    makes such a triangle produce the very same depths every time it is drawn, so a depth
+    tie with itself is exact and not a z-fighting ambiguity. (n, 13)."""
     chain = b"".join(np.ascontiguousarray(m, dtype=np.float64).tobytes() for m in
                      [draw.model, *scene.node_matrices(draw), pas.view, pas.projection])
-    rows["_key"][:, 0] = chain_ids.setdefault(chain, len(chain_ids))
-    rows["_key"][:, 1:] = p4[tri].reshape(n, 12)
-    return rows
+    key = np.empty((corners.shape[0], 13))
+    key[:, 0] = chain_ids.setdefault(chain, len(chain_ids))
+    key[:, 1:] = corners.reshape(corners.shape[0], 12)
+    return key
 
 
 def _nl_eps(tn, V, valid, snap: SnapModel) -> np.ndarray:
