@@ -31,6 +31,7 @@ from jax import lax
 from conformance.contract.precision import Precision
 from conformance.contract.texture import MAX_STAGES, Sampler, TextureStage
 
+from . import gl_texture
 from . import jaxconfig  # noqa: F401
 from . import texture_sampling as ts
 from . import transform
@@ -200,13 +201,14 @@ def _footprint_matters(prep) -> bool:
         or smp.min_filter != smp.mag_filter)
 
 
-def _variants(prep, coords, delta, jacobians, below, above, dlod):
-    """The range's lookups, batched: every Jacobian × LOD end × coordinate corner (a cube
-    lookup's face column stays)."""
+def _variants(prep, coords, delta, jacobians, below, above, dlod, width):
+    """The range's lookups, batched: every Jacobian × LOD bias (the range's ends and the whole
+    LODs inside it) × coordinate corner (a cube lookup's face column stays)."""
     P, n = coords.shape[0], prep.dims
     cs, js, bs = [], [], []
     for Jv in jacobians:
-        for bias in ((-below, above) if dlod else (jnp.zeros(P),)):
+        biases = _lod_biases(_texel(prep, Jv), below, above, width) if dlod else (jnp.zeros(P),)
+        for bias in biases:
             for corner in range(1 << n):
                 signs = np.array([1.0 if (corner >> k) & 1 else -1.0 for k in range(n)]
                                  + [0.0] * (coords.shape[1] - n))
@@ -241,17 +243,17 @@ def stage_range(prep, coords, J, quad_Js, snap_delta, prec: PrecisionKey):
         exact_rho = _rho(J * sizes[None, :, None])
         below = below + jnp.log2(exact_rho / lo_rho)
         above = above + jnp.log2(hi_rho / exact_rho)
-    looked, js, bs = _variants(prep, coords, delta, jacobians, below, above, dlod)
+    # ρ's approximation is at most √n below and n times above the exact one: 1.5·log2(n) octaves
+    width = 2.0 * dlod + (1.5 * np.log2(n) if gl else 0.0)
+    looked, js, bs = _variants(prep, coords, delta, jacobians, below, above, dlod, width)
     lo, hi = jnp.minimum(ideal, looked.min(axis=0)), jnp.maximum(ideal, looked.max(axis=0))
     smp = prep.sampler
     if gl and smp.max_anisotropy > 1.0 and smp.footprint == "mip":
-        # EXT_texture_filter_anisotropic leaves the method open: isotropic filtering at the
-        # longer axis's LOD and at the shorter axis's bound what a method may return
-        pairs = js[::1 << n], bs[::1 << n]
-        for iso in (prep.isotropic(shorter_axis=False), prep.isotropic(shorter_axis=True)):
-            c = ts.lookup(jnp, iso, jnp.tile(coords, (len(pairs[0]), 1)), jnp.concatenate(pairs[0]),
-                          jnp.concatenate(pairs[1])).reshape(-1, P, 4)
-            lo, hi = jnp.minimum(lo, c.min(axis=0)), jnp.maximum(hi, c.max(axis=0))
+        # ARB/EXT_texture_filter_anisotropic leave the method open: any weighted average of
+        # the texels the footprint and the LOD bounds reach (reference/gl_texture.py)
+        for Jv in jacobians:
+            h_lo, h_hi = gl_texture.hull(prep, coords, Jv, delta, dlod)
+            lo, hi = jnp.minimum(lo, h_lo), jnp.maximum(hi, h_hi)
     if _generated(prep):
         lo, hi = _generated_steps(J, sizes, dlod, prec, lo, hi)
     if prep.texture.procedural:
@@ -273,18 +275,36 @@ def _generated_steps(J, sizes, dlod, prec, lo, hi):
     return lo - step, hi + step
 
 
+def _texel(prep, J):
+    return J * prep.sizes[0].astype(jnp.float64)[None, :, None]
+
+
+def _lod_biases(jt, below, above, width):
+    """LOD biases to try: the range's two ends and every whole LOD inside it, where the colour of
+    a mip chain may peak (a level's own colour, the blend's kink; the level mip nearest picks).
+    `width` bounds the range's width statically, so a fixed number of whole LODs covers it; the
+    ones past its end repeat the lower end."""
+    lam = jnp.log2(jnp.maximum(_rho(jt), 1e-300))
+    lo, hi = lam - below, lam + above
+    first = jnp.floor(lo) + 1.0
+    out = [-below, above]
+    for j in range(int(np.ceil(width)) + 1):
+        k = first + j
+        out.append(jnp.where(k < hi, k - lam, -below))
+    return out
+
+
 def _rho(jt):
     """OpenGL's exact ρ: the longer of the Jacobian's two columns (texels)."""
     return jnp.maximum(jnp.sqrt(jnp.sum(jt[:, :, 0] ** 2, axis=1)), jnp.sqrt(jnp.sum(jt[:, :, 1] ** 2, axis=1)))
 
 
 def _gl_rho_bounds(jt):
-    """OpenGL 4.5 §8.14 (eq. 8.7–8.8): ρ may be approximated by max(f_x, f_y) with
-    max(|∂s/∂x|, |∂t/∂x|, …) ≤ f_x ≤ |∂s/∂x| + |∂t/∂x| + …; the bounds of that ρ."""
-    a = jnp.abs(jt)
-    lo = jnp.maximum(a[:, :, 0].max(axis=1), a[:, :, 1].max(axis=1))
-    hi = jnp.maximum(a[:, :, 0].sum(axis=1), a[:, :, 1].sum(axis=1))
-    return jnp.maximum(lo, 1e-300), jnp.maximum(hi, 1e-300)
+    """OpenGL's approximation of ρ (1.1 §3.8.1, 4.5 §8.14; dEQP's computeLodBoundsFromDerivates
+    transcribes it): with m_u = max(|∂u/∂x|, |∂u/∂y|), m_v, m_w likewise, any f with
+    max(m_u, m_v, m_w) ≤ f ≤ m_u + m_v + m_w; the bounds of that ρ."""
+    m = jnp.abs(jt).max(axis=2)                                  # (P, n): m_u, m_v[, m_w]
+    return jnp.maximum(m.max(axis=1), 1e-300), jnp.maximum(m.sum(axis=1), 1e-300)
 
 
 def _generated(prep) -> bool:

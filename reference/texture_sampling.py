@@ -8,9 +8,8 @@ LOD bias (P,) that the tolerance uses to move the level.
 """
 from __future__ import annotations
 
-import copy
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import jax
 import jax.numpy as jnp
@@ -116,8 +115,6 @@ class Prepared:
     descriptions) and the tables (`levels`, `sizes`, `sat`, the pattern's `frequency` and
     `colors`), numpy arrays here or, after `bound`, the traced arrays of a jitted program."""
 
-    shorter_axis = False     # isotropic LOD from the footprint's shorter axis (the gl envelope)
-
     def __init__(self, texture: Texture, sampler: Sampler):
         mip = texture.mipmaps if isinstance(texture.mipmaps, str) else "given"
         self.texture = TextureInfo(texture.kind, texture.format, mip, texture.pattern,
@@ -166,14 +163,6 @@ class Prepared:
         for name in out.names:
             setattr(out, name, tables[name])
         return out
-
-    def isotropic(self, shorter_axis: bool) -> "Prepared":
-        """The same tables, the sampler without anisotropy, its LOD from the longer (OpenGL) or
-        the shorter footprint axis."""
-        other = copy.copy(self)
-        other.sampler = replace(self.sampler, max_anisotropy=1.0)
-        other.shorter_axis = shorter_axis
-        return other
 
     def array(self, xp, name):
         """A table as an `xp` array."""
@@ -287,8 +276,7 @@ def lookup(xp, prep, coords, jac, bias):
         return _ripmap_lookup(xp, prep, coords, jt, bias)
     lx, ly = _axis_lengths(xp, jt)
     if s.max_anisotropy <= 1.0:
-        rho = xp.minimum(lx, ly) if prep.shorter_axis else xp.maximum(lx, ly)
-        return _mip_lookup(xp, prep, coords, _log2(xp, rho) + bias)
+        return _mip_lookup(xp, prep, coords, _log2(xp, xp.maximum(lx, ly)) + bias)
     return _anisotropic(xp, prep, coords, jac, lx, ly, bias)
 
 

@@ -7,7 +7,9 @@ Expected values are worked out here by hand (numpy), never by the reference rend
 """
 from __future__ import annotations
 
+import difflib
 import json
+import re
 import math
 import os
 import subprocess
@@ -489,8 +491,15 @@ if pytest is not None and __name__ != "__main__":
         assert np.abs(flat[12, 14] - lit[2]).max() <= 2 / 255
         assert np.abs(flat[3, 1] - lit[3]).max() <= 2 / 255
         gouraud = np.array(obs["gouraud"])
-        # at the pixel next to corner 1 (lower right) the interpolated colour is close to lit[1]
-        assert np.abs(gouraud[15, 15] - lit[1]).max() <= 0.1
+        # an interior pixel of triangle (0, 1, 2): the barycentric blend of the three vertices' colours
+        # (w = 1, so affine), which lies ~0.02 from Phong's colour there and from every vertex's colour
+        j, i = 5, 12
+        x, y = (i + 0.5) / PHONG_SIZE * 2 - 1, 1 - (j + 0.5) / PHONG_SIZE * 2
+        b2, b0 = (y + 1) / 2, (1 - x) / 2
+        blend = b0 * lit[0] + (1 - b0 - b2) * lit[1] + b2 * lit[2]
+        assert np.abs(gouraud[j, i] - blend).max() <= 2 / 255 + 1e-9
+        others = [phong_image_by_hand()[j, i], *lit]
+        assert min(np.abs(blend - o).max() for o in others) > 4 / 255     # the probe tells them apart
 
     def test_normal_matrix_is_inverse_transpose(obs):
         m3 = NORMAL_MODEL[:3, :3]
@@ -563,6 +572,28 @@ if pytest is not None and __name__ != "__main__":
         assert "apt-get" not in out.stdout     # a bad name is not blamed on EGL
         assert "\n" not in out.stdout.strip()
 
+    _DECLARATION = re.compile(r"^\s*(flat\s+|smooth\s+|noperspective\s+)?(in|out|uniform)\s")
+
+    def _changed_lines(base: str, bug: str) -> list:
+        a, b = base.splitlines(), bug.splitlines()
+        ops = difflib.SequenceMatcher(None, a, b, autojunk=False).get_opcodes()
+        return [(a[i1:i2], b[j1:j2]) for tag, i1, i2, j1, j2 in ops if tag != "equal"]
+
+    def _assert_one_place(base, bug, name):
+        """A plant is one line of one shader, or one line on each side of a varying it adds (the
+        vertex stage writes it, the fragment stage reads it); declarations of in/out/uniform aside."""
+        statements, varyings = [], {"out": set(), "in": set()}
+        for stage_base, stage_bug in zip(base, bug):
+            changes = _changed_lines(stage_base, stage_bug)
+            assert all(len(old) <= 1 and len(new) <= 1 for old, new in changes), (name, changes)
+            stage = [new or old for old, new in changes if not _DECLARATION.match((new or old)[0])]
+            assert len(stage) <= 1, (name, stage)
+            statements += stage
+            for old, new in changes:
+                if (m := _DECLARATION.match((new or old)[0])):
+                    varyings[m.group(2)].add((new or old)[0].split()[-1])
+        assert len(statements) == 1 or (len(statements) == 2 and varyings["out"] & varyings["in"]), (name, statements)
+
     def test_each_planted_bug_changes_one_place_of_the_generated_glsl():
         from backends.moderngl_backend import glsl, texture_glsl
         # the advanced family's bugs live in the one program that has their code
@@ -570,7 +601,7 @@ if pytest is not None and __name__ != "__main__":
                        "seed-exponent-16": dict(shading="gouraud", lights=("directional",), program="seed")}
         # the texture family's bugs live in textured programs or sampler parameters: untextured
         # GLSL stays as it is (tests/test_texture_backends.py shows each one caught on llvmpipe)
-        textured_only = set(texture_glsl.PLANTED)
+        textured_only = set(texture_glsl.PLANTED) | set(glsl.CROSS_STAGE_PLANTED)
         for name in glsl.PLANTED:
             for shading in ("unlit", "gouraud", "phong"):
                 key = glsl.ProgramKey(shading=shading, lights=("point",) if shading != "unlit" else (),
@@ -580,9 +611,13 @@ if pytest is not None and __name__ != "__main__":
                 lit_only = name in ("modelview-normals", "ungated-specular", "specular-times-material")
                 assert (bug == base) == (lit_only and shading == "unlit" or name in textured_only
                                          or name in own_program), (name, shading)
+                if bug != base:
+                    _assert_one_place(base, bug, name)
             if name in own_program:
                 key = glsl.ProgramKey(**own_program[name])
-                assert glsl.sources(key) != glsl.sources(glsl.ProgramKey(**{**key.__dict__, "planted": (name,)})), name
+                bug = glsl.sources(glsl.ProgramKey(**{**key.__dict__, "planted": (name,)}))
+                assert glsl.sources(key) != bug, name
+                _assert_one_place(glsl.sources(key), bug, name)
         with pytest.raises(ValueError, match="planted"):
             glsl.sources(glsl.ProgramKey(shading="unlit", planted=("nope",)))
 

@@ -21,7 +21,7 @@ from conformance.judge import Policy
 from reference import render
 from reports.html import feature_page_name
 
-from tests.conftest import load_summary, run_cli
+from tests.conftest import PASSING, case_records, load_summary, run_cli
 
 NUMBA = "backends.numba_backend.planted:"
 
@@ -64,6 +64,39 @@ def test_color_extra_steps_accepts_the_other_nearest_value_only():
     assert judge(e, up, plain).status == "warn"
     assert judge(e, up, gl).status == "pass"
     assert judge(e, two_up, gl).status != "pass"
+
+
+def test_a_gl_failure_names_its_rule_bound_measured_value_and_pixel():
+    """A gl failure is an accusation: it quotes the sentence it rests on (GL_RULES) and says how
+    far beyond the bound the frame is, where; an exact failure cites nothing."""
+    ideal = np.full((2, 3, 4), 100 / 255)
+    e = Expectation(color=ideal, color_candidates=ideal[None], color_tolerance=np.full((2, 3, 4), 0.5 / 255),
+                    ambiguous=np.zeros((2, 3), bool), color_exact=ideal, color_step=1 / 255)
+    got = ideal.copy()
+    got[1, 2, 1] = 110 / 255                                  # pixel (x=2, y=1), green, 10 steps off
+    frame = Frame(color=got.astype(np.float32))
+    policy = get("texture.anisotropic").policy_for("gl")
+    v = profiles.judge_as(profiles.GL, e, frame, policy, {}, "texture.anisotropic")
+    assert v.status == "fail"
+    assert v.rule["cite"].startswith("ARB_texture_filter_anisotropic")
+    assert "TEXTURE_BASE_LEVEL" in v.rule["quote"]
+    assert v.rule["pixel"] == [2, 1] and v.rule["channel"] == "G"
+    assert v.rule["measured"] == pytest.approx(10 / 255, abs=1e-6)
+    assert v.rule["bound"] == pytest.approx(1 / 255, abs=1e-9)       # half a step + GL's other half
+    assert "[gl rule: ARB_texture_filter_anisotropic" in v.reason and "at (2,1)" in v.reason
+    assert v.to_dict()["rule"] == v.rule
+    unruled = profiles.judge_as(profiles.GL, e, frame, policy, {}, "shader.seed_program")
+    assert unruled.rule["cite"].startswith("none")
+    plain = profiles.judge_as(profiles.EXACT, e, frame, get("texture.anisotropic").policy, {}, "texture.anisotropic")
+    assert plain.status == "fail" and plain.rule is None and "gl rule" not in plain.reason
+
+
+def test_ties_outside_raster_and_depth_take_the_candidates_under_both_profiles():
+    assert profiles.for_feature(profiles.EXACT, "fog.linear").ties == "any"
+    assert profiles.for_feature(profiles.EXACT, "texture.bilinear").ties == "any"
+    assert profiles.for_feature(profiles.EXACT, "raster.coverage").ties == "top-left"
+    assert profiles.for_feature(profiles.EXACT, "depth.test").ties == "top-left"
+    assert profiles.for_feature(profiles.EXACT, "fog.linear").name == "exact"
 
 
 # ---------------------------------------------------------------- the reference's tie candidates
@@ -112,6 +145,22 @@ def test_exactly_once_check_fails_a_frame_whose_orders_differ_only_under_gl():
     assert plain.status == "pass"        # without the mark the pixel alone is a legitimate owner
 
 
+
+@pytest.mark.parametrize("profile", list(profiles.PROFILES.values()), ids=list(profiles.PROFILES))
+def test_every_profile_fails_a_frame_that_drew_other_levels_of_detail(profile):
+    """The LoD check is the profiles' (judge_as): the image may match, the levels drawn must too."""
+    name, scene = get("lod.select").directed(32)[0]
+    e = render(scene, profile.precision(Precision()), ties=profile.ties)
+    assert e.info["lod_levels"] == [0, 1, 2], name
+    policy = get("lod.select").policy_for(profile.name)
+    frame = lambda levels: Frame(color=e.color.astype(np.float32), info={"lod_levels": levels})
+    assert profiles.judge_as(profile, e, frame([0, 1, 2]), policy, scene.meta).status == "pass"
+    assert profiles.judge_as(profile, e, Frame(color=e.color.astype(np.float32)), policy, scene.meta).status == "pass"
+    wrong = profiles.judge_as(profile, e, frame([2, 1, 0]), policy, scene.meta)
+    assert wrong.status == "fail"
+    assert wrong.reason.startswith("LoD: drew levels [2, 1, 0], the rule selects [0, 1, 2]; image: "), wrong.reason
+
+
 # ---------------------------------------------------------------- planted bugs, end to end
 
 @pytest.mark.parametrize("planted, feature", [
@@ -121,12 +170,21 @@ def test_exactly_once_check_fails_a_frame_whose_orders_differ_only_under_gl():
     ("DepthFuncOffByOne", "depth.test"),            # less acts as lequal
 ])
 def test_gl_violations_fail_under_both_profiles(planted, feature, tmp_path):
+    """Beside the unplanted numba on the same directed cases: the plant turns cases numba passes
+    under both profiles to fail under both."""
+    from backends import registry
+    name = registry.resolve(NUMBA + planted).name
     out = tmp_path / "run"
-    assert run_cli("run", "--backend", NUMBA + planted, "--features", feature, "--examples", 0,
+    assert run_cli("run", "--backend", f"numba,{NUMBA}{planted}", "--features", feature, "--examples", 0,
                    "--profile", "exact,gl", "--out", out, "--quiet") == 1
-    row = load_summary(out)["rows"][0]
-    assert row["status"] == "fail"
-    assert {p: v["status"] for p, v in row["profiles"].items()} == {"exact": "fail", "gl": "fail"}, row["profiles"]
+    rows = {r["backend"]: r for r in load_summary(out)["rows"]}
+    assert rows[name]["status"] == "fail"
+    assert {p: v["status"] for p, v in rows[name]["profiles"].items()} == {"exact": "fail", "gl": "fail"}
+    honest = {(r["scene_hash"]): r for r in case_records(out) if r["backend"] == "numba"}
+    broken = [r["case"] for r in case_records(out) if r["backend"] == name
+              and all(v["status"] == "fail" for v in r["profiles"].values())
+              and all(v["status"] in PASSING for v in honest[r["scene_hash"]]["profiles"].values())]
+    assert broken, "no case that unplanted numba passes under both profiles fails under both"
 
 
 @pytest.fixture(scope="module")

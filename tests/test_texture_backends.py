@@ -184,14 +184,37 @@ def test_moderngl_llvmpipe_on_texture_features(gl, fid):
             assert verdict.status in ("pass", "warn"), (case, verdict.reason)
 
 
+def _gl_case_results(name, fid):
+    """{case: verdict} of the planted (or, name None, the unmodified) backend on llvmpipe."""
+    backend = _gl(name)
+    try:
+        return {case: verdict for case, _, verdict in _verdicts(backend, fid)}
+    finally:
+        backend.close()
+
+
+# Plants whose cases the unmodified llvmpipe already fails under `exact` (texture.anisotropic: its
+# own footprint method), so no case status can change: judged by a metric of one case instead.
+# Ignoring anisotropy filters isotropically at the longer axis's LOD, a coarser level: on
+# level_colours_x4, whose levels are flat colours, that is a different colour, and the mean error
+# against the exact reference grows (measured 0.066 → 0.183). On the checker and stripe cases it
+# does not (the isotropic blur lies nearer the lecture's average than llvmpipe's own method: 0.033
+# → 0.015), so no claim is made there. (Under `gl` the plant is no violation: the extension only
+# says an implementation "should" account for anisotropy, docs/spec.md.)
+GL_PLANTED_BY_METRIC = {"NoAnisotropyGL": ("level_colours_x4", "mean_abs", 2.0)}
+
+
 @pytest.mark.parametrize("name", list(GL_PLANTED))
 def test_planted_gl_texture_bug_is_caught(name):
-    """The correct backend passes these cases (test above; texture.anisotropic: checked against
-    the cases it passes); the planted one fails at least one."""
+    """Judged against the unmodified driver's case results: the plant turns at least one case
+    that llvmpipe itself passes into a fail (or, where llvmpipe fails every case, multiplies a
+    case's metric, GL_PLANTED_BY_METRIC)."""
     fid = GL_PLANTED[name]
-    planted = _gl(name)
-    try:
-        bad = [v.status for _, _, v in _verdicts(planted, fid)]
-    finally:
-        planted.close()
-    assert "fail" in bad, (name, bad)
+    unplanted, planted = _gl_case_results(None, fid), _gl_case_results(name, fid)
+    if name in GL_PLANTED_BY_METRIC:
+        case, metric, factor = GL_PLANTED_BY_METRIC[name]
+        before, after = unplanted[case].metrics[metric], planted[case].metrics[metric]
+        assert after > factor * before, (name, case, metric, before, after)
+        return
+    turned = [c for c in planted if unplanted[c].status in ("pass", "warn") and planted[c].status == "fail"]
+    assert turned, (name, {c: (unplanted[c].status, planted[c].status) for c in planted})

@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shlex
 import shutil
 import sys
 import tempfile
@@ -33,7 +34,7 @@ class _Parser(argparse.ArgumentParser):
         raise UsageError(message)
 
 
-def _positive(kind, lo=0):
+def _positive(kind, lo=0, hi=None):
     def parse(text):
         try:
             value = kind(text)
@@ -41,6 +42,8 @@ def _positive(kind, lo=0):
             raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
         if value < lo:
             raise argparse.ArgumentTypeError(f"must be >= {lo}, got {text}")
+        if hi is not None and value > hi:
+            raise argparse.ArgumentTypeError(f"must be <= {hi}, got {text}")
         return value
     return parse
 
@@ -56,6 +59,7 @@ def _shard(text):
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from conformance.contract.scene import MAX_TARGET_SIDE
     parser = _Parser(prog="conformance", epilog="`conformance COMMAND --help` for a command's options.",
                      description="A differential conformance suite for the classic 3D graphics pipeline: "
                      "render scenes on a backend and on an exact reference, judge every pixel, report.")
@@ -74,7 +78,8 @@ def build_parser() -> argparse.ArgumentParser:
                      help="generated examples per feature and backend, after the feature's directed cases "
                      "(0: the directed cases only)")
     run.add_argument("--seed", type=_positive(int), default=0)
-    run.add_argument("--size", type=_positive(int, 1), default=64, help="target width and height in pixels")
+    run.add_argument("--size", type=_positive(int, 1, MAX_TARGET_SIDE), default=64,
+                     help=f"target width and height in pixels (at most {MAX_TARGET_SIDE})")
     run.add_argument("--out", default="conformance-out", help="output folder (new or empty)")
     run.add_argument("--overwrite", action="store_true",
                      help="replace the results of an earlier run in --out (only a results folder is replaced)")
@@ -140,6 +145,13 @@ def build_parser() -> argparse.ArgumentParser:
     backends = sub.add_parser("backends", help="backends with driver identity and precision")
     backends.add_argument("--json", action="store_true")
     return parser
+
+
+def run_options() -> list:
+    """The `run` subcommand's options (argparse actions, --help left out), for what must pass every
+    one of them on: `--jobs`'s shards (conformance.harness.parallel)."""
+    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    return [a for a in sub.choices["run"]._actions if a.option_strings and a.dest != "help"]
 
 
 def _backend_classes(spec_list: str, folders=()) -> dict:
@@ -253,12 +265,16 @@ def cmd_run(args) -> int:
     judging = _profiles(args.profile)
     drivers = _drivers(args.driver)
     _columns(classes, drivers)
+    _check_scenes(feats, args.size)
     out = _fresh_out(Path(args.out), args.overwrite)
     if args.jobs > 1:
         if args.shard != (1, 1):
             raise UsageError("--jobs and --shard: choose one (--jobs shards this machine's run itself)")
         from conformance.harness import parallel
-        return _report_run(parallel.run_jobs(args, out, args.jobs, exp), out, args)
+        plan = [[f"{f.id} on {c.spec}/{c.driver_name}" for f, c in runner.cells(feats, _columns(classes, drivers),
+                                                                                (i, args.jobs))]
+                for i in range(1, args.jobs + 1)]
+        return _report_run(parallel.run_jobs(args, out, args.jobs, exp, plan), out, args)
     cfg = runner.RunConfig(backends=list(classes), features=feats, out=out, drivers=drivers,
                            examples=args.examples, seed=args.seed, size=args.size, timeout_s=args.timeout,
                            memory_limit_mb=args.memory_limit, shrink=not args.no_shrink,
@@ -266,6 +282,18 @@ def cmd_run(args) -> int:
                            shard=args.shard, skip_unavailable=args.skip_unavailable, profiles=judging,
                            argv=sys.argv[1:], cases=patterns)
     return _report_run(runner.run(cfg, classes), out, args)
+
+
+def _check_scenes(feats, size: int):
+    """Build every feature's directed scenes at --size before anything is written: a size the
+    contract refuses (a supersampled target over its limit) is a usage error naming --size, and
+    leaves no half-made folder that `--resume` could not finish."""
+    from conformance.contract.scene import SceneError
+    for feature in feats:
+        try:
+            feature.directed(size)
+        except SceneError as exc:
+            raise UsageError(f"--size {size}: {feature.id}'s scenes are refused ({exc})") from None
 
 
 def _families():
@@ -386,6 +414,32 @@ def _recorded_driver(cls, meta: dict):
     return asked if isinstance(asked, str) else None
 
 
+class Heartbeat:
+    """A long command's sign of life on stderr: `replay: 10 s, rendering on …` every EVERY_S
+    seconds while the block runs; a quick one prints nothing."""
+
+    EVERY_S = 5.0
+
+    def __init__(self, what: str):
+        import threading
+        self.what, self._stop = what, threading.Event()
+        self._thread = threading.Thread(target=self._beat, daemon=True)
+
+    def _beat(self):
+        import time
+        started = time.monotonic()
+        while not self._stop.wait(self.EVERY_S):
+            print(f"replay: {time.monotonic() - started:.0f} s, {self.what}", file=sys.stderr, flush=True)
+
+    def __enter__(self):
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc):
+        self._stop.set()
+        self._thread.join()
+
+
 def cmd_replay(args) -> int:
     from conformance import features
     from conformance.harness.evaluate import Evaluator, ReferenceCache
@@ -408,15 +462,18 @@ def cmd_replay(args) -> int:
         _writable_folder(Path(args.out), "--out")
     print(note)
     worker = BackendWorker(column.spec, column.options(), folders=folders)
-    try:
-        worker.start()
-    except WorkerUnavailable as exc:
-        print(f"conformance: backend {column.spec} unavailable: {exc}", file=sys.stderr)
-        return EXIT_UNEXPECTED
-    try:
-        example = Evaluator(worker, judging[0][1], ReferenceCache(), judging=judging)(scene)
-    finally:
-        worker.close()
+    with Heartbeat(f"starting {column.spec}") as beat:
+        try:
+            worker.start()
+        except WorkerUnavailable as exc:
+            print(f"conformance: backend {column.spec} unavailable: {exc}", file=sys.stderr)
+            return EXIT_UNEXPECTED
+        beat.what = (f"rendering on {worker.hello.name} and on the reference, then judging (a first reference "
+                     f"render compiles its programs)")
+        try:
+            example = Evaluator(worker, judging[0][1], ReferenceCache(), judging=judging, feature_id=feature.id)(scene)
+        finally:
+            worker.close()
     recorded = scene.meta.get("status")
     print(f"{feature.id} on {worker.hello.name}/{worker.hello.describe.get('driver', column.spec)}: {example.status}"
           + (f" (recorded: {recorded})" if recorded else ""))
@@ -520,13 +577,16 @@ def cmd_list(args) -> int:
             declared = ()
         supported[name] = None if declared is None else set(declared)
     names = list(supported)
-    widths = [max(9, len(n)) for n in names]
-    print((f"{'feature':24} {'family':8} {'§ section':34} " + " ".join(f"{n:{w}}" for n, w in zip(names, widths))).rstrip())
-    for f in features.all_features():
-        marks = " ".join(f"{'?' if supported[n] is None else 'yes' if f.id in supported[n] else '-':{w}}"
-                         for n, w in zip(names, widths))
-        print(f"{f.id:24} {f.family:8} {f.section:34} {marks}".rstrip())
-        print(f"{'':24} {f.description}")
+    feats = features.all_features()
+    rows = [[f.id, f.family, f.section] + ["?" if supported[n] is None else "yes" if f.id in supported[n] else "-"
+                                           for n in names] for f in feats]
+    header = ["feature", "family", "§ section"] + names
+    widths = [max(len(r[i]) for r in rows + [header]) for i in range(len(header))]
+    line = lambda cells: "  ".join(c.ljust(w) for c, w in zip(cells, widths)).rstrip()
+    print(line(header))             # two spaces between columns, as the run's table has
+    for f, row in zip(feats, rows):
+        print(line(row))
+        print(f"{'':{widths[0]}}  {f.description}")
     if any(v is None for v in supported.values()):
         print("? = the backend declares no CAPABILITIES class attribute; `conformance backends` starts it and asks")
     return EXIT_OK
@@ -554,6 +614,17 @@ COMMANDS = {"run": cmd_run, "replay": cmd_replay, "report": cmd_report, "compare
             "baseline": cmd_baseline, "list": cmd_list, "backends": cmd_backends}
 
 
+def _resume_hint(args) -> str:
+    """What continues an interrupted run: `--resume DIR` when DIR holds a run's settings."""
+    if getattr(args, "command", None) != "run":
+        return ""
+    from conformance.results import schema
+    out = Path(args.resume or args.out)
+    if not (schema.read_run(out).get("config")):
+        return f"; nothing recorded in {out} to resume"
+    return f"; continue with: conformance run --resume {shlex.quote(str(out))}"
+
+
 def main(argv=None) -> int:
     from conformance.contract.scene import SceneError
     parser = build_parser()
@@ -568,7 +639,7 @@ def main(argv=None) -> int:
         print(f"conformance: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
-        print("conformance: interrupted", file=sys.stderr)
+        print("conformance: interrupted" + _resume_hint(args if "args" in locals() else None), file=sys.stderr)
         return 130
     except BrokenPipeError:                     # `conformance list | head`: the reader left
         sys.stdout = open(os.devnull, "w")

@@ -14,6 +14,7 @@ import statistics
 from pathlib import Path
 
 from conformance.judge import CHANNELS, bias_verdict
+from conformance.results import coverage
 
 RESULTS = "results.jsonl"
 SUMMARY = "summary.json"
@@ -252,6 +253,7 @@ def summarize_row(records: list, with_bias: bool = True) -> dict:
         "most_ambiguous_example": _example_ref(most_ambiguous, "ambiguous_fraction"),
         "high_ambiguity_examples": sum(1 for r in records if high_ambiguity(r)),
         "profiles": profile_verdicts(records) if any("profiles" in r for r in records) else {},
+        "coverage": coverage.summarize(records),
     }
 
 
@@ -362,6 +364,16 @@ def summarize(records: list, run_info: dict, expectations=None) -> dict:
     if expectations is not None:
         summary["expectations"] = {"path": expectations.path, "entries": len(expectations)}
     return summary
+
+
+# A row whose worst example gave no picture: it crashed, timed out or the harness failed.
+UNMEASURED = ("crash", "timeout", "error")
+
+
+def shown_worst(row: dict) -> dict:
+    """A row's worst metrics as the table and the matrix show them: none for an unmeasured row
+    (its passing examples' SSIM 1.0000 and 0 bad pixels would say the opposite of its status)."""
+    return {} if row.get("actual_status", row["status"]) in UNMEASURED else (row.get("worst") or {})
 
 
 def exits_unexpected(summary: dict) -> bool:
