@@ -19,6 +19,8 @@ from __future__ import annotations
 
 import jax.numpy as jnp
 
+from . import texture_sampling as ts
+
 # P_max/N with N = ⌈P_max/P_min⌉ rounded up to a power of two lies above P_min/4: two levels finer.
 ROUNDED_RATE_LEVELS = 2.0
 # How far (in texels of the level read) a filter tap reaches beyond its sample point: linear
@@ -39,10 +41,7 @@ def lod_range(jt, dlod) -> tuple:
 
 def _levels(prep, finest, coarsest):
     """The levels (inclusive range, P-vectors) a lookup between the two LODs may read."""
-    q = prep.sizes.shape[0] - 1
-    if prep.sampler.mip_filter == "none":
-        zero = jnp.zeros(finest.shape, jnp.int32)
-        return zero, zero
+    q = jnp.where(prep.mip == 0, 0.0, prep.last_level)          # mip none reads level 0 only
     first = jnp.clip(jnp.floor(jnp.maximum(finest, 0.0)), 0, q).astype(jnp.int32)
     last = jnp.clip(jnp.ceil(jnp.maximum(coarsest, 0.0)), 0, q).astype(jnp.int32)
     return first, last
@@ -50,18 +49,18 @@ def _levels(prep, finest, coarsest):
 
 def _axis_mask(centre, half, n, count, mode):
     """(P, count) which texel indices 0..count-1 of an axis of n (P,) texels the footprint
-    interval [centre ± half] (P,) can read under the wrap mode: index i is read when some whole
-    j in [lo, hi] wraps to it."""
+    interval [centre ± half] (P,) can read under the wrap mode (a WRAP_CODES code, data): index
+    i is read when some whole j in [lo, hi] wraps to it."""
     lo = jnp.floor(centre - half - FILTER_REACH)[:, None]
     hi = jnp.floor(centre + half + FILTER_REACH)[:, None]
     n = n[:, None].astype(jnp.float64)
     i = jnp.arange(count, dtype=jnp.float64)[None, :]
-    if mode == "clamp":
-        hit = (i >= jnp.clip(lo, 0, n - 1)) & (i <= jnp.clip(hi, 0, n - 1))
-    elif mode == "repeat":
-        hit = jnp.mod(i - lo, n) <= hi - lo
-    else:                                   # mirror: i and its mirror image 2n − 1 − i, period 2n
-        hit = (jnp.mod(i - lo, 2 * n) <= hi - lo) | (jnp.mod(2 * n - 1 - i - lo, 2 * n) <= hi - lo)
+    clamped = (i >= jnp.clip(lo, 0, n - 1)) & (i <= jnp.clip(hi, 0, n - 1))
+    repeated = jnp.mod(i - lo, n) <= hi - lo
+    # mirror: i and its mirror image 2n − 1 − i, period 2n
+    mirrored = (jnp.mod(i - lo, 2 * n) <= hi - lo) | (jnp.mod(2 * n - 1 - i - lo, 2 * n) <= hi - lo)
+    hit = jnp.where(mode == ts.WRAP_CODES["repeat"], repeated,
+                    jnp.where(mode == ts.WRAP_CODES["clamp"], clamped, mirrored))
     return hit & (i < n)
 
 
@@ -83,7 +82,7 @@ def hull(prep, coords, J, delta, dlod):
         size = jnp.broadcast_to(sizes[level], (P, n))
         counts = levels.shape[-2:-2 - n:-1]            # padded extent per axis, u first
         masks = [_axis_mask(coords[:, k] * size[:, k], half[:, k] * size[:, k], size[:, k], counts[k],
-                            prep.sampler.wrap[k]) for k in range(n)]
+                            prep.wrap[k]) for k in range(n)]
         reach = masks[1][:, :, None] & masks[0][:, None, :]                      # (P, H, W)
         if n == 3:
             reach = masks[2][:, :, None, None] & reach[:, None]                  # (P, D, H, W)

@@ -29,7 +29,7 @@ import numpy as np
 from jax import lax
 
 from conformance.contract.precision import Precision
-from conformance.contract.texture import MAX_STAGES, Sampler, TextureStage
+from conformance.contract.texture import COMBINE_OPS, MAX_STAGES, Sampler, TextureStage
 
 from . import gl_texture
 from . import jaxconfig  # noqa: F401
@@ -39,6 +39,7 @@ from . import transform
 COORD_FLOAT_ERROR = 2.0 ** -20      # relative float32 error of an interpolated coordinate (procedural)
 FIELDS = ("tplan", "tminv", "tcv")
 SLOTS = MAX_STAGES + 1              # the stages, after the program's own texture stage
+COMBINES = COMBINE_OPS + ("seed",)  # a stage's combine op, as an index (the program's is `seed`)
 
 
 # ---------------------------------------------------------------- setup (numpy)
@@ -63,7 +64,7 @@ class Plan:
 
     def __init__(self, scene, precision: Precision):
         self.scene, self.precision = scene, PrecisionKey.of(precision)
-        self.entries, self.prepared, self._index = [], [], {}
+        self.entries, self.prepared, self.combines, self._index = [], [], [], {}
         self.slots = 0              # the most stages of any draw
 
     def index(self, stage) -> int:
@@ -78,15 +79,17 @@ class Plan:
             prep = ts.Prepared(texture, stage.sampler)
             n = 2 if texture.kind == "2d" else 3         # a cube stage reads a direction
             self._index[found] = len(self.entries)
-            self.entries.append((prep.key(), stage.combine, n))
+            self.entries.append((prep.key(), n))
             self.prepared.append(prep)
+            self.combines.append(COMBINES.index(stage.combine))
         return self._index[found]
 
     def static(self) -> tuple:
         return (self.precision, tuple(self.entries), self.slots) if self.entries else ()
 
     def tables(self) -> tuple:
-        return tuple(p.tables() for p in self.prepared)
+        """Each entry's tables and its combine op (data: one program serves every op)."""
+        return tuple(dict(p.tables(), combine=np.int32(c)) for p, c in zip(self.prepared, self.combines))
 
 
 def empty(n: int) -> dict:
@@ -163,7 +166,10 @@ def _coords_at(xp, xy, minv, cverts, size):
     ndc = xp.stack([2.0 * xy[:, 0] / w - 1.0, 1.0 - 2.0 * xy[:, 1] / h, xp.ones_like(xy[:, 0])], axis=1)
     b = xp.einsum("pi,pij->pj", ndc, minv)
     lam = b / xp.sum(b, axis=1, keepdims=True)
-    return xp.einsum("pj,pjn->pn", lam, cverts)
+    # c0 + λ1 (c1 − c0) + λ2 (c2 − c0): a coordinate all three vertices share comes out exactly
+    # (a solid texture's face at 1.0 stays on its texel boundary, not a rounding either side)
+    c0 = cverts[:, 0]
+    return c0 + lam[:, 1:2] * (cverts[:, 1] - c0) + lam[:, 2:3] * (cverts[:, 2] - c0)
 
 
 def _footprint(xy, minv, cverts, size):
@@ -192,14 +198,6 @@ def quad_jacobians(xy, minv, cverts, size, k):
 
 
 # ---------------------------------------------------------------- one stage, with its range
-
-def _footprint_matters(prep) -> bool:
-    """Whether the lookup reads the Jacobian or the LOD at all."""
-    smp = prep.sampler
-    return not prep.texture.procedural and (
-        smp.footprint != "mip" or smp.mip_filter != "none" or smp.max_anisotropy > 1.0
-        or smp.min_filter != smp.mag_filter)
-
 
 def _variants(prep, coords, delta, jacobians, below, above, dlod, width):
     """The range's lookups, batched: every Jacobian × LOD bias (the range's ends and the whole
@@ -232,7 +230,7 @@ def stage_range(prep, coords, J, quad_Js, snap_delta, prec: PrecisionKey):
     else:
         delta = moved + (2.0 ** -prec.uv_subtexel_bits + weight) / sizes[None, :]
         dlod = 2.0 ** -prec.lod_bits + weight
-    matters = _footprint_matters(prep)
+    matters = prep.sampler.matters
     if not matters:
         dlod = 0.0
     jacobians = [J] + (list(quad_Js) if prec.derivative == "quad" and matters else [])
@@ -248,30 +246,31 @@ def stage_range(prep, coords, J, quad_Js, snap_delta, prec: PrecisionKey):
     looked, js, bs = _variants(prep, coords, delta, jacobians, below, above, dlod, width)
     lo, hi = jnp.minimum(ideal, looked.min(axis=0)), jnp.maximum(ideal, looked.max(axis=0))
     smp = prep.sampler
-    if gl and smp.max_anisotropy > 1.0 and smp.footprint == "mip":
+    if gl and smp.taps > 1 and smp.footprint == "mip":
         # ARB/EXT_texture_filter_anisotropic leave the method open: any weighted average of
         # the texels the footprint and the LOD bounds reach (reference/gl_texture.py)
         for Jv in jacobians:
             h_lo, h_hi = gl_texture.hull(prep, coords, Jv, delta, dlod)
             lo, hi = jnp.minimum(lo, h_lo), jnp.maximum(hi, h_hi)
-    if _generated(prep):
-        lo, hi = _generated_steps(J, sizes, dlod, prec, lo, hi)
+    if not prep.texture.procedural:
+        lo, hi = _generated_steps(prep, J, sizes, dlod, prec, lo, hi)
     if prep.texture.procedural:
         linear = _first_order(prep, coords, J, delta, dlod)
         lo, hi = jnp.minimum(lo, ideal - linear), jnp.maximum(hi, ideal + linear)
     return ideal, lo, hi
 
 
-def _generated_steps(J, sizes, dlod, prec, lo, hi):
+def _generated_steps(prep, J, sizes, dlod, prec, lo, hi):
     """Box-reduced levels are rounded to the texel format, ties as the implementation likes:
-    one step either way wherever a generated level can contribute (the footprint > 1 texel)."""
+    one step either way wherever a generated level (auto mips, ripmaps: `prep.generated`) can
+    contribute (the footprint > 1 texel)."""
     rho = jnp.max(jnp.abs(J) * sizes[None, :, None], axis=(1, 2)) * 2.0 ** dlod
     steps = 1.0
     if prec.latitude == "gl":
         # glGenerateMipmap's filter is the implementation's: a texel k levels up may be
         # k steps off (a recursive reduction's roundings accumulate)
         steps = jnp.maximum(1.0, jnp.ceil(jnp.log2(jnp.maximum(rho, 1.0)) + 1.0))[:, None]
-    step = jnp.where((rho > 1.0)[:, None], steps / 255.0, 0.0)
+    step = jnp.where(((rho > 1.0) & prep.generated)[:, None], steps / 255.0, 0.0)
     return lo - step, hi + step
 
 
@@ -307,13 +306,6 @@ def _gl_rho_bounds(jt):
     return jnp.maximum(m.max(axis=1), 1e-300), jnp.maximum(m.sum(axis=1), 1e-300)
 
 
-def _generated(prep) -> bool:
-    """Whether lookups may read levels the renderer generated itself (auto mips, ripmaps)."""
-    t, s = prep.texture, prep.sampler
-    return t.format == "rgba8" and not t.procedural and (
-        s.footprint == "ripmap" or (s.mip_filter != "none" and t.mipmaps == "auto"))
-
-
 def _first_order(prep, coords, J, delta, dlod):
     """Σ_k |∂colour/∂coord_k|·δ_k + |∂colour/∂LOD|·δλ by forward-mode derivatives (jax.jvp)."""
     P, n = coords.shape
@@ -329,25 +321,25 @@ def _first_order(prep, coords, J, delta, dlod):
 
 
 def _combine(op, c, t, spec):
-    """One stage's combine (texture_sampling.combine), or the program's `seed`."""
-    if op == "seed":
-        return jnp.concatenate([jnp.clip(t[:, :3] * c[:, :3] + spec, 0.0, 1.0), t[:, 3:4]], axis=1)
-    return ts.combine(jnp, op, c, t)
+    """One stage's combine (texture_sampling.combine), or the program's `seed`; `op` an index
+    into COMBINES (data: every op is computed, one kept)."""
+    seed = jnp.concatenate([jnp.clip(t[:, :3] * c[:, :3] + spec, 0.0, 1.0), t[:, 3:4]], axis=1)
+    outs = [ts.combine(jnp, name, c, t) for name in COMBINES[:-1]] + [seed]
+    return jnp.select([op == k for k in range(len(COMBINES))], outs)
 
 
 def _combine_range(op, c, c_lo, c_hi, t, t_lo, t_hi, spec):
-    """Ideal and range of one combine: the extremes of a multilinear op lie at the corners
-    (spec = the program's Spec and its lowest and highest value, for `seed`)."""
+    """Ideal and range of one combine: the extremes of a multilinear op lie at the corners of
+    the colour's, the texel's rgb, the texel's alpha (and for `seed` the Spec's) intervals, all
+    sixteen evaluated at once (spec = the program's Spec and its lowest and highest value)."""
     ideal = _combine(op, c, t, spec[0])
-    lo, hi = ideal, ideal
-    for cc in (c_lo, c_hi):
-        for trgb in (t_lo, t_hi):
-            for ta in (t_lo, t_hi):
-                for sp in (spec[1:] if op == "seed" else spec[:1]):
-                    tt = jnp.concatenate([trgb[:, :3], ta[:, 3:4]], axis=1)
-                    v = _combine(op, cc, tt, sp)
-                    lo, hi = jnp.minimum(lo, v), jnp.maximum(hi, v)
-    return ideal, lo, hi
+    bits = np.array([[(i >> k) & 1 for k in range(4)] for i in range(16)], dtype=bool)   # (16, 4)
+    pick = lambda k, a, b: jnp.where(bits[:, k, None, None], b[None], a[None])           # noqa: E731
+    cc, trgb, ta, sp = pick(0, c_lo, c_hi), pick(1, t_lo, t_hi), pick(2, t_lo, t_hi), pick(3, spec[1], spec[2])
+    tt = jnp.concatenate([trgb[..., :3], ta[..., 3:4]], axis=-1)
+    flat = lambda a: a.reshape((-1, a.shape[-1]))                                         # noqa: E731
+    v = _combine(op, flat(cc), flat(tt), flat(sp)).reshape(cc.shape)
+    return ideal, jnp.minimum(ideal, v.min(axis=0)), jnp.maximum(ideal, v.max(axis=0))
 
 
 # ---------------------------------------------------------------- in the kernel
@@ -355,8 +347,9 @@ def _combine_range(op, c, c_lo, c_hi, t, t_lo, t_hi, spec):
 def _stage(entry, prec, tables, env, t, slot, xy, K, spec, carry):
     """One stage at the window's samples xy (P, 2): lookup range, then the combine range of
     the colour so far (K·P, 4 per candidate) with it."""
-    key, op, n = entry
+    key, n = entry
     prep = ts.Prepared.bound(key, tables)
+    op = tables["combine"]
     size, k = env["size"], env["k"]
     P = xy.shape[0]
     minv = jnp.broadcast_to(t["tminv"], (P, 3, 3))

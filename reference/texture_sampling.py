@@ -76,10 +76,26 @@ def summed_area(base: np.ndarray) -> np.ndarray:
     return table
 
 
-def _pad(levels):
-    """Stack levels of different sizes into one array (L, …max sizes…, 4) for gathering."""
+WRAP_CODES = {"repeat": 0, "clamp": 1, "mirror": 2}
+MIP_CODES = {"none": 0, "nearest": 1, "linear": 2}
+# Tables are padded to power-of-two extents at least this large, so that textures of one kind and
+# similar size share a compiled program (the padding is never read: levels and indices are clamped
+# to the real sizes, which travel as data).
+SMALLEST_EXTENT = {"2d": 16, "cube": 16, "3d": 8}
+
+
+def _extent(n: int, kind: str) -> int:
+    return max(SMALLEST_EXTENT[kind], 1 << max(int(n) - 1, 0).bit_length())
+
+
+def _pad(levels, kind=None, count=None):
+    """Stack levels of different sizes into one array (L, …extents…, 4) for gathering: the
+    largest size per axis, or (with `kind`) its power-of-two extent, and `count` levels."""
     shape = tuple(max(level.shape[k] for level in levels) for k in range(levels[0].ndim))
-    out = np.zeros((len(levels),) + shape)
+    if kind is not None:
+        shape = tuple(n if (k == len(shape) - 1 or (kind == "cube" and k == 0)) else _extent(n, kind)
+                      for k, n in enumerate(shape))
+    out = np.zeros((max(len(levels), count or 0),) + shape)
     for i, level in enumerate(levels):
         out[(i,) + tuple(slice(0, s) for s in level.shape)] = level
     return out
@@ -87,12 +103,9 @@ def _pad(levels):
 
 @dataclass(frozen=True)
 class TextureInfo:
-    """What lookups need to know of a texture besides its tables (static under `jit`)."""
+    """What a lookup's structure depends on besides the sampler (static under `jit`)."""
     kind: str
-    format: str
-    mipmaps: str            # "none", "auto" or "given"
     pattern: str
-    size: tuple
 
     @property
     def procedural(self) -> bool:
@@ -101,51 +114,89 @@ class TextureInfo:
 
 @dataclass(frozen=True)
 class SamplerInfo:
-    """A sampler's filtering state, hashable (static under `jit`; the contract's is not)."""
-    min_filter: str
-    mag_filter: str
-    mip_filter: str
-    wrap: tuple
-    max_anisotropy: float
+    """The part of a sampler that shapes the compiled lookup (static under `jit`): the footprint
+    method, the anisotropic taps compiled (1: isotropic; else the max anisotropy rounded up to a
+    power of two), a summed-area table's wrap (its table is built for it), and whether the
+    lookup reads its footprint or LOD at all (`matters`: the tolerance's derivative and LOD
+    ranges exist). Filters, wraps, the max anisotropy itself and the level count are data
+    (`Prepared.state`), so one program serves every setting of them."""
     footprint: str
+    taps: int
+    sat_wrap: tuple
+    matters: bool
+
+
+def _matters(texture: Texture, sampler: Sampler) -> bool:
+    return not texture.procedural and (
+        sampler.footprint != "mip" or sampler.mip_filter != "none" or sampler.max_anisotropy > 1.0
+        or sampler.min_filter != sampler.mag_filter)
+
+
+def _generated(texture: Texture, sampler: Sampler) -> bool:
+    """Whether lookups may read levels the renderer generated itself (auto mips, ripmaps)."""
+    return texture.format == "rgba8" and not texture.procedural and (
+        sampler.footprint == "ripmap" or (sampler.mip_filter != "none" and texture.mipmaps == "auto"))
 
 
 class Prepared:
     """What lookups of one texture need, built once per render: `texture` and `sampler` (static
-    descriptions) and the tables (`levels`, `sizes`, `sat`, the pattern's `frequency` and
-    `colors`), numpy arrays here or, after `bound`, the traced arrays of a jitted program."""
+    descriptions), the sampler's `state` (data: min/mag linear, mip mode, wraps, max anisotropy,
+    generated levels, last level) and the tables (`levels`, `sizes`, `sat`, the pattern's
+    `frequency` and `colors`), numpy arrays here or, after `bound`, the traced arrays of a
+    jitted program."""
 
     def __init__(self, texture: Texture, sampler: Sampler):
-        mip = texture.mipmaps if isinstance(texture.mipmaps, str) else "given"
-        self.texture = TextureInfo(texture.kind, texture.format, mip, texture.pattern,
-                                   tuple(int(s) for s in texture.size))
+        self.texture = TextureInfo(texture.kind, texture.pattern)
         # a cube face is read clamped to its edges (docs/spec.md, "Texturing": cube textures)
         wrap = ("clamp", "clamp", sampler.wrap[2]) if texture.kind == "cube" else tuple(sampler.wrap)
-        self.sampler = SamplerInfo(sampler.min_filter, sampler.mag_filter, sampler.mip_filter,
-                                   wrap, float(sampler.max_anisotropy), sampler.footprint)
+        aniso = float(sampler.max_anisotropy)
+        taps = 1 if aniso <= 1.0 else 1 << (math.floor(aniso) - 1).bit_length()
+        self.sampler = SamplerInfo(sampler.footprint, taps,
+                                   wrap[:2] if sampler.footprint == "sat" else (), _matters(texture, sampler))
         self.dims = 3 if texture.kind == "3d" else 2       # a cube is looked up on a 2D face
         self.rip_shape = None
-        self.names = ("frequency", "colors")
+        self.names = ("state", "frequency", "colors")
         self.frequency = np.asarray(texture.frequency, dtype=np.float64)
         self.colors = np.asarray(texture.colors, dtype=np.float64)
-        if texture.procedural:
-            return
+        levels = 1
+        if not texture.procedural:
+            levels = self._tables(texture, sampler)
+        self.state = np.array([sampler.min_filter == "linear", sampler.mag_filter == "linear",
+                               MIP_CODES[sampler.mip_filter]] + [WRAP_CODES[w] for w in wrap]
+                              + [aniso, _generated(texture, sampler), levels - 1], dtype=np.float64)
+
+    def _tables(self, texture: Texture, sampler: Sampler) -> int:
+        """Build levels, sizes (and the summed-area table); returns the real level count."""
         if sampler.footprint == "ripmap":
             grid = ripmap_grid(texture)
             self.rip_shape = (len(grid), len(grid[0]))
             self.levels = _pad([lvl for row in grid for lvl in row])
             self.sizes = np.array([lvl.shape[1::-1] for row in grid for lvl in row], dtype=np.int64)
+            count = len(self.sizes)
         else:
             chain = mip_chain(texture) if sampler.mip_filter != "none" else [texture.base()]
-            self.levels = _pad(chain)
+            extent = max(_extent(n, texture.kind) for n in texture.size)
+            full = extent.bit_length() if sampler.mip_filter != "none" else 1
+            self.levels = _pad(chain, texture.kind, full)
             # sizes per level in (w, h[, d]) order, matching coordinate order (u, v[, w]); a
-            # cube's levels are (6, h, w, 4), looked up as 2D faces
-            self.sizes = np.array([lvl.shape[-2:-4:-1] if texture.kind == "cube" else lvl.shape[-2::-1]
-                                   for lvl in chain], dtype=np.int64)
+            # cube's levels are (6, h, w, 4), looked up as 2D faces; padded levels are 1 texel
+            sizes = [lvl.shape[-2:-4:-1] if texture.kind == "cube" else lvl.shape[-2::-1] for lvl in chain]
+            self.sizes = np.array(sizes + [(1,) * len(sizes[0])] * (full - len(chain)), dtype=np.int64)
+            count = len(chain)
         self.names += ("levels", "sizes")
         if sampler.footprint == "sat":
             self.sat = summed_area(_periodic(texture.base(), sampler.wrap))
             self.names += ("sat",)
+        return count
+
+    # the sampler's data, by name (numpy here, traced after `bound`)
+    min_linear = property(lambda self: self.state[0] > 0.5)
+    mag_linear = property(lambda self: self.state[1] > 0.5)
+    mip = property(lambda self: self.state[2])
+    wrap = property(lambda self: [self.state[3 + k] for k in range(3)])
+    max_anisotropy = property(lambda self: self.state[6])
+    generated = property(lambda self: self.state[7] > 0.5)
+    last_level = property(lambda self: self.state[8])
 
     def key(self) -> tuple:
         """The static part: equal keys (and table shapes) share one compiled program."""
@@ -181,13 +232,12 @@ def _periodic(base, wrap):
 # ---------------------------------------------------------------- texel addressing
 
 def wrap_index(xp, i, n, mode):
-    """Texel index i on an axis of n texels under repeat / clamp (to edge) / mirror(ed repeat)."""
-    if mode == "repeat":
-        return xp.mod(i, n)
-    if mode == "clamp":
-        return xp.clip(i, 0, n - 1)
+    """Texel index i on an axis of n texels under repeat / clamp (to edge) / mirror(ed repeat);
+    `mode` a name or its WRAP_CODES code (data: every mode is computed, one is kept)."""
+    code = WRAP_CODES[mode] if isinstance(mode, str) else mode
     j = xp.mod(i, 2 * n)
-    return xp.where(j < n, j, 2 * n - 1 - j)
+    mirrored = xp.where(j < n, j, 2 * n - 1 - j)
+    return xp.where(code == 0, xp.mod(i, n), xp.where(code == 1, xp.clip(i, 0, n - 1), mirrored))
 
 
 def _fetch(xp, prep, level, idx, face=None):
@@ -201,16 +251,25 @@ def _fetch(xp, prep, level, idx, face=None):
     return levels[level, idx[1], idx[0]]
 
 
-def filter_level(xp, prep, level, coords, filt):
-    """Nearest or (bi/tri)linear lookup in per-lookup `level` (P,) at coords (P, n)."""
-    wrap = prep.sampler.wrap
+def filter_level(xp, prep, level, coords, linear):
+    """Nearest or (bi/tri)linear (`linear`, per lookup (P,) or one bool) lookup in per-lookup
+    `level` (P,) at coords (P, n)."""
+    wrap = prep.wrap
     size = prep.sizes[level]                                  # (P, n)
     n = prep.dims
     face = coords[:, 2].astype(np.int64) if prep.texture.kind == "cube" else None
     s = [coords[:, k] * size[:, k] for k in range(n)]
-    if filt == "nearest":
-        idx = [wrap_index(xp, xp.floor(s[k]).astype(np.int64), size[:, k], wrap[k]) for k in range(n)]
-        return _fetch(xp, prep, level, idx, face)
+    idx = [wrap_index(xp, xp.floor(s[k]).astype(np.int64), size[:, k], wrap[k]) for k in range(n)]
+    nearest = _fetch(xp, prep, level, idx, face)
+    if linear is False:
+        return nearest
+    lin = _linear(xp, prep, level, s, size, face)
+    return lin if linear is True else xp.where(xp.reshape(linear, (-1, 1)), lin, nearest)
+
+
+def _linear(xp, prep, level, s, size, face):
+    """The 2^n texels around texel-space point s, weighted (the linear filter)."""
+    wrap, n = prep.wrap, prep.dims
     base = [xp.floor(s[k] - 0.5) for k in range(n)]
     frac = [s[k] - 0.5 - base[k] for k in range(n)]
     base = [b.astype(np.int64) for b in base]
@@ -237,27 +296,21 @@ def _log2(xp, x):
 
 
 def _mip_lookup(xp, prep, coords, lam):
-    """GL's level selection and filtering at LOD λ (P,): magnification at λ ≤ 0, else the min
-    filter on level 0 (mip none), the nearest level (⌈λ + ½⌉ − 1) or two levels blended."""
-    s = prep.sampler
-    q = prep.sizes.shape[0] - 1
-    # with min = mag filter, every mip mode reads level 0 with weight 1 at λ ≤ 0: the minified
-    # value is the magnified one exactly, so the mag lookup is not made
-    mag = (None if s.min_filter == s.mag_filter
-           else filter_level(xp, prep, xp.zeros(lam.shape, dtype=np.int64), coords, s.mag_filter))
-    if s.mip_filter == "none":
-        minified = filter_level(xp, prep, xp.zeros(lam.shape, dtype=np.int64), coords, s.min_filter)
-    elif s.mip_filter == "nearest":
-        d = xp.clip(xp.ceil(lam + 0.5) - 1.0, 0, q).astype(np.int64)
-        minified = filter_level(xp, prep, d, coords, s.min_filter)
-    else:
-        lc = xp.clip(lam, 0.0, float(q))
-        d1 = xp.floor(lc).astype(np.int64)
-        d2 = xp.minimum(d1 + 1, q)
-        f = (lc - d1)[:, None]
-        minified = ((1.0 - f) * filter_level(xp, prep, d1, coords, s.min_filter)
-                    + f * filter_level(xp, prep, d2, coords, s.min_filter))
-    return minified if mag is None else xp.where((lam > 0.0)[:, None], minified, mag)
+    """GL's level selection and filtering at LOD λ (P,): magnification (the mag filter on level
+    0) at λ ≤ 0, else the min filter on level 0 (mip none), the nearest level (⌈λ + ½⌉ − 1) or
+    two levels blended. The mip mode is data: each gives two levels and a weight, and one
+    blended pair of lookups serves all three (a weight of 0 adds exactly nothing)."""
+    q, mode = prep.last_level, prep.mip
+    lc = xp.clip(lam, 0.0, q)
+    near = xp.clip(xp.ceil(lam + 0.5) - 1.0, 0.0, q)
+    minified = lam > 0.0
+    d1 = xp.where(minified & (mode == 1), near, xp.where(minified & (mode == 2), xp.floor(lc), 0.0))
+    f = xp.where(minified & (mode == 2), lc - xp.floor(lc), 0.0)
+    d2 = xp.minimum(d1 + (f > 0.0), q)
+    linear = xp.where(minified, prep.min_linear, prep.mag_linear)
+    first = filter_level(xp, prep, d1.astype(np.int64), coords, linear)
+    second = filter_level(xp, prep, d2.astype(np.int64), coords, linear)
+    return (1.0 - f)[:, None] * first + f[:, None] * second
 
 
 def _axis_lengths(xp, jt):
@@ -275,7 +328,7 @@ def lookup(xp, prep, coords, jac, bias):
     if s.footprint == "ripmap":
         return _ripmap_lookup(xp, prep, coords, jt, bias)
     lx, ly = _axis_lengths(xp, jt)
-    if s.max_anisotropy <= 1.0:
+    if s.taps == 1:
         return _mip_lookup(xp, prep, coords, _log2(xp, xp.maximum(lx, ly)) + bias)
     return _anisotropic(xp, prep, coords, jac, lx, ly, bias)
 
@@ -284,7 +337,8 @@ def _anisotropic(xp, prep, coords, jac, lx, ly, bias):
     """The lecture's method: the level for the footprint's shorter axis (raised only when the
     max anisotropy cannot cover the longer one), N = min(⌈long/short⌉, max) lookups spread evenly
     along the longer axis, averaged."""
-    cap = math.floor(prep.sampler.max_anisotropy)
+    taps_compiled = prep.sampler.taps
+    cap = xp.floor(prep.max_anisotropy)
     pmax, pmin = xp.maximum(lx, ly), xp.minimum(lx, ly)
     ratio = pmax / xp.maximum(pmin, 1e-300)
     count = xp.clip(xp.ceil(ratio - 1e-9), 1, cap)
@@ -293,47 +347,40 @@ def _anisotropic(xp, prep, coords, jac, lx, ly, bias):
     P = coords.shape[0]
     if coords.shape[1] > major.shape[1]:          # a cube lookup's face column does not move
         major = xp.concatenate([major, xp.zeros((P, coords.shape[1] - major.shape[1]))], axis=1)
-    taps = xp.arange(cap, dtype=np.float64)[:, None]                           # (cap, 1)
+    taps = xp.arange(taps_compiled, dtype=np.float64)[:, None]                 # (taps, 1)
     inside = taps < count[None, :]                                             # (cap, P)
     t = (taps + 0.5) / count[None, :] - 0.5
     c = coords[None] + xp.where(inside, t, 0.0)[:, :, None] * major[None]      # (cap, P, n)
     # every tap of every lookup in one call (one gather per texel corner, not one per tap)
-    looked = _mip_lookup(xp, prep, c.reshape(cap * P, -1), xp.tile(lam, cap)).reshape(cap, P, 4)
+    looked = _mip_lookup(xp, prep, c.reshape(taps_compiled * P, -1),
+                         xp.tile(lam, taps_compiled)).reshape(taps_compiled, P, 4)
     looked = xp.where(inside[:, :, None], looked, 0.0)
     out = 0.0
-    for i in range(cap):                          # summed in tap order, as the lecture's loop
+    for i in range(taps_compiled):                # summed in tap order, as the lecture's loop
         out = out + looked[i]
     return out / count[:, None]
 
 
-def _round_level(xp, lam, q):
-    return xp.clip(xp.ceil(lam + 0.5) - 1.0, 0, q).astype(np.int64)
+def _ripmap_pair(xp, lam, last, mode):
+    """Two reductions along one axis and the weight of the second, for mip mode `mode` (data):
+    none reads the base, nearest rounds (⌈λ + ½⌉ − 1), linear blends ⌊λ⌋ and the next."""
+    lc = xp.clip(lam, 0.0, last)
+    near = xp.clip(xp.ceil(lam + 0.5) - 1.0, 0.0, last)
+    first = xp.where(mode == 1, near, xp.where(mode == 2, xp.floor(lc), 0.0))
+    weight = xp.where(mode == 2, lc - xp.floor(lc), 0.0)
+    return first.astype(np.int64), xp.minimum(first + (weight > 0.0), last).astype(np.int64), weight[:, None]
 
 
 def _ripmap_lookup(xp, prep, coords, jt, bias):
     """Ripmap: u and v each pick their own reduction from the footprint's extent along that
     axis, max(|∂s/∂x|, |∂s/∂y|); mip_filter nearest rounds each, linear blends the four levels."""
-    s = prep.sampler
     na, nb = prep.rip_shape
     la = _log2(xp, xp.maximum(xp.abs(jt[:, 0, 0]), xp.abs(jt[:, 0, 1]))) + bias
     lb = _log2(xp, xp.maximum(xp.abs(jt[:, 1, 0]), xp.abs(jt[:, 1, 1]))) + bias
-    filt = xp.where((xp.maximum(la, lb) > 0.0)[:, None], 1.0, 0.0)
-
-    def at(a, b):
-        level = a * nb + b
-        mn = filter_level(xp, prep, level, coords, s.min_filter)
-        mg = filter_level(xp, prep, level, coords, s.mag_filter)
-        return filt * mn + (1.0 - filt) * mg
-
-    if s.mip_filter == "none":
-        zero = xp.zeros(la.shape, dtype=np.int64)
-        return at(zero, zero)
-    if s.mip_filter == "nearest":
-        return at(_round_level(xp, la, na - 1), _round_level(xp, lb, nb - 1))
-    ca, cb = xp.clip(la, 0.0, na - 1.0), xp.clip(lb, 0.0, nb - 1.0)
-    a1, b1 = xp.floor(ca).astype(np.int64), xp.floor(cb).astype(np.int64)
-    a2, b2 = xp.minimum(a1 + 1, na - 1), xp.minimum(b1 + 1, nb - 1)
-    fa, fb = (ca - a1)[:, None], (cb - b1)[:, None]
+    linear = xp.where(xp.maximum(la, lb) > 0.0, prep.min_linear, prep.mag_linear)
+    at = lambda a, b: filter_level(xp, prep, a * nb + b, coords, linear)  # noqa: E731
+    a1, a2, fa = _ripmap_pair(xp, la, na - 1.0, prep.mip)
+    b1, b2, fb = _ripmap_pair(xp, lb, nb - 1.0, prep.mip)
     return ((1 - fa) * ((1 - fb) * at(a1, b1) + fb * at(a1, b2))
             + fa * ((1 - fb) * at(a2, b1) + fb * at(a2, b2)))
 
@@ -372,8 +419,8 @@ def _sat_integral(xp, table, x, y, wrap):
 def _sat_lookup(xp, prep, coords, jt):
     """The mean over the footprint's axis-aligned bounding rectangle (at least one texel per side):
     sum = I(x1, y1) − I(x0, y1) − I(x1, y0) + I(x0, y0), four table reads."""
-    w, h = prep.texture.size
-    wrap = prep.sampler.wrap[:2]
+    w, h = prep.sizes[0, 0].astype(np.float64), prep.sizes[0, 1].astype(np.float64)
+    wrap = prep.sampler.sat_wrap
     hu = xp.maximum(0.5 * (xp.abs(jt[:, 0, 0]) + xp.abs(jt[:, 0, 1])), 0.5)
     hv = xp.maximum(0.5 * (xp.abs(jt[:, 1, 0]) + xp.abs(jt[:, 1, 1])), 0.5)
     s, t = coords[:, 0] * w, coords[:, 1] * h
@@ -412,9 +459,9 @@ def cube_face(directions, jacobians):
 
 # ---------------------------------------------------------------- level 0 of a stack
 
-_LEVEL0 = (TextureInfo("cube", "rgba32f", "none", "none", (0, 0)),
-           SamplerInfo("linear", "linear", "none", ("clamp", "clamp", "clamp"), 1.0, "mip"),
-           2, None, ("levels", "sizes"), ())
+_LEVEL0 = (TextureInfo("cube", "none"), SamplerInfo("mip", 1, (), False), 2, None,
+           ("state", "levels", "sizes"), ())
+_LEVEL0_STATE = np.array([1, 1, MIP_CODES["none"]] + [WRAP_CODES["clamp"]] * 3 + [1.0, 0, 0], dtype=np.float64)
 
 
 def level0_bilinear(stack, index, face, w, h, s, t):
@@ -425,11 +472,11 @@ def level0_bilinear(stack, index, face, w, h, s, t):
     shape = jnp.shape(s)
     T = stack.shape[0]
     sizes = jnp.broadcast_to(jnp.stack([w, h]).astype(jnp.int64)[None], (T, 2))
-    prep = Prepared.bound(_LEVEL0, {"levels": stack, "sizes": sizes})
+    prep = Prepared.bound(_LEVEL0, {"state": _LEVEL0_STATE, "levels": stack, "sizes": sizes})
     face = jnp.broadcast_to(face, shape).astype(jnp.float64) + 0.5
     coords = jnp.stack([jnp.ravel(s), jnp.ravel(t), jnp.ravel(face)], axis=1)
     level = jnp.broadcast_to(index, coords.shape[:1]).astype(jnp.int64)
-    out = filter_level(jnp, prep, level, coords, "linear")
+    out = filter_level(jnp, prep, level, coords, True)
     return jnp.moveaxis(out.reshape(shape + (4,)), -1, 0)
 
 
