@@ -117,11 +117,3 @@ def _passes_on(out, record, backend: str) -> bool:
 
 def backend_names(out) -> set:
     return {r["backend"] for r in case_records(out)}
-
-
-# Families whose scenes the reference on main cannot yet judge: the composition family needs the
-# reference's single fragment chain (texture stages inside the per-sample kernel, before the alpha
-# test, fog and blending; issue 19's reference side), and main's reference still textures through
-# an id pass after fog and blending, or raises. Tests that hold a renderer to the reference leave
-# these families out, and say so; remove a family here when the reference draws it.
-REFERENCE_PENDING_FAMILIES = ("compose",)

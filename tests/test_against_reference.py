@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.conftest import REFERENCE_PENDING_FAMILIES, load_summary
+from tests.conftest import load_summary
 
 EXPECTATIONS = Path(__file__).parent / "expectations.toml"
 
@@ -53,9 +53,9 @@ def _case_patterns() -> list:
 
 
 def _judged_features() -> list:
-    """The catalogue less the families the reference cannot judge yet (REFERENCE_PENDING_FAMILIES)."""
+    """The whole catalogue, the composition family included."""
     from conformance import features
-    return [f for f in features.all_features() if f.family not in REFERENCE_PENDING_FAMILIES]
+    return features.all_features()
 
 
 def _capabilities(backend) -> set:

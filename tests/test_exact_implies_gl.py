@@ -14,7 +14,6 @@ from conformance import features as F
 from conformance import profiles
 from conformance.judge import drawn_pixels
 from reference import render
-from tests.conftest import REFERENCE_PENDING_FAMILIES
 
 SIZE = 16
 EXAMPLES = 1          # per feature (hypothesis draws, derandomised); the property, not a search
@@ -53,7 +52,7 @@ def numba():
     return NumbaBackend()
 
 
-@pytest.mark.parametrize("family", [f for f in F.FAMILIES if f not in REFERENCE_PENDING_FAMILIES])
+@pytest.mark.parametrize("family", F.FAMILIES)
 def test_a_frame_passing_exact_passes_gl_on_numba(numba, family):
     for feature in _features((family,), numba):
         @settings(max_examples=EXAMPLES, derandomize=True, deadline=None, database=None,

@@ -2,10 +2,9 @@
 MAX_LINES lines or MAX_PARAMS parameters (self and cls not counted): a function that long, or
 that needs that much passed in, does several stages' work and wants splitting (DEVELOPERS.md).
 
-The renderers are being split on other branches (issue 19); until those merge, the functions
-over the limits today are listed in ALLOWED with their size then. The test fails for any other
-function over a limit, for an allowed one that grew, and for an entry that no longer offends
-(so the list only shrinks: the integrator empties it as the refactors land).
+ALLOWED was the list of functions over the limits while issue 19 split the renderers; it is
+empty now, and the test still fails for any function over a limit, for an allowed one that grew,
+and for an entry that no longer offends (so the list can only shrink).
 """
 import ast
 from pathlib import Path
@@ -17,12 +16,7 @@ SCANNED = ("reference", "backends", "conformance/judge.py")
 
 # "path::qualified name": (lines, parameters) when this list was made. Remove an entry when its
 # function is split; never add one.
-ALLOWED = {
-    # the reference (issue19-ref: one fragment chain, lookups inside the jitted raster)
-    "reference/raster.py::_fold_window": (83, 8),
-    "reference/render.py::_render_plain": (125, 3),
-    "reference/triangle_setup.py::_draw_rows": (97, 7),
-}
+ALLOWED: dict = {}
 
 
 def _functions(tree, prefix=""):
