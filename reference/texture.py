@@ -200,10 +200,10 @@ def quad_jacobians(xy, minv, cverts, size, k):
 # ---------------------------------------------------------------- one stage, with its range
 
 def _variants(prep, coords, delta, jacobians, below, above, dlod, width):
-    """The range's lookups, batched: every Jacobian × LOD bias (the range's ends and the whole
+    """The ideal lookup and the range's, batched (the ideal first): every Jacobian × LOD bias (the range's ends and the whole
     LODs inside it) × coordinate corner (a cube lookup's face column stays)."""
     P, n = coords.shape[0], prep.dims
-    cs, js, bs = [], [], []
+    cs, js, bs = [coords], [jacobians[0]], [jnp.zeros(P)]     # the ideal lookup first
     for Jv in jacobians:
         biases = _lod_biases(_texel(prep, Jv), below, above, width) if dlod else (jnp.zeros(P),)
         for bias in biases:
@@ -214,13 +214,12 @@ def _variants(prep, coords, delta, jacobians, below, above, dlod, width):
                 js.append(Jv)
                 bs.append(bias)
     out = ts.lookup(jnp, prep, jnp.concatenate(cs), jnp.concatenate(js), jnp.concatenate(bs))
-    return out.reshape(len(cs), P, 4), js, bs
+    return out.reshape(len(cs), P, 4)
 
 
 def stage_range(prep, coords, J, quad_Js, snap_delta, prec: PrecisionKey):
     """Ideal lookup (P, 4) and the lowest / highest colour (P, 4) the declared precision allows."""
     P, n = coords.shape[0], prep.dims
-    ideal = ts.lookup(jnp, prep, coords, J, jnp.zeros(P))
     sizes = None if prep.texture.procedural else prep.sizes[0].astype(jnp.float64)
     weight = 2.0 ** -prec.filter_weight_bits
     moved = snap_delta * (jnp.abs(J[:, :, 0]) + jnp.abs(J[:, :, 1]))           # (P, n) vertex snap
@@ -243,8 +242,8 @@ def stage_range(prep, coords, J, quad_Js, snap_delta, prec: PrecisionKey):
         above = above + jnp.log2(hi_rho / exact_rho)
     # ρ's approximation is at most √n below and n times above the exact one: 1.5·log2(n) octaves
     width = 2.0 * dlod + (1.5 * np.log2(n) if gl else 0.0)
-    looked, js, bs = _variants(prep, coords, delta, jacobians, below, above, dlod, width)
-    lo, hi = jnp.minimum(ideal, looked.min(axis=0)), jnp.maximum(ideal, looked.max(axis=0))
+    looked = _variants(prep, coords, delta, jacobians, below, above, dlod, width)
+    ideal, lo, hi = looked[0], looked.min(axis=0), looked.max(axis=0)
     smp = prep.sampler
     if gl and smp.taps > 1 and smp.footprint == "mip":
         # ARB/EXT_texture_filter_anisotropic leave the method open: any weighted average of

@@ -253,33 +253,25 @@ def _fetch(xp, prep, level, idx, face=None):
 
 def filter_level(xp, prep, level, coords, linear):
     """Nearest or (bi/tri)linear (`linear`, per lookup (P,) or one bool) lookup in per-lookup
-    `level` (P,) at coords (P, n)."""
+    `level` (P,) at coords (P, n). Both read the 2^n texels around the point: linear weights
+    them by the fractions, nearest by one-hot weights on the texel under the point (its index
+    ⌊s⌋ is one of the corners ⌊s − ½⌋ + bit), so the filter is data and the gathers are shared."""
     wrap = prep.wrap
     size = prep.sizes[level]                                  # (P, n)
     n = prep.dims
     face = coords[:, 2].astype(np.int64) if prep.texture.kind == "cube" else None
     s = [coords[:, k] * size[:, k] for k in range(n)]
-    idx = [wrap_index(xp, xp.floor(s[k]).astype(np.int64), size[:, k], wrap[k]) for k in range(n)]
-    nearest = _fetch(xp, prep, level, idx, face)
-    if linear is False:
-        return nearest
-    lin = _linear(xp, prep, level, s, size, face)
-    return lin if linear is True else xp.where(xp.reshape(linear, (-1, 1)), lin, nearest)
-
-
-def _linear(xp, prep, level, s, size, face):
-    """The 2^n texels around texel-space point s, weighted (the linear filter)."""
-    wrap, n = prep.wrap, prep.dims
     base = [xp.floor(s[k] - 0.5) for k in range(n)]
     frac = [s[k] - 0.5 - base[k] for k in range(n)]
-    base = [b.astype(np.int64) for b in base]
+    under = [xp.floor(s[k]) - base[k] for k in range(n)]     # 0 or 1: the nearest texel's corner bit
+    linear = xp.reshape(xp.asarray(linear), (-1,))
     out = 0.0
     for corner in range(1 << n):
         idx, weight = [], 1.0
         for k in range(n):
             bit = (corner >> k) & 1
-            idx.append(wrap_index(xp, base[k] + bit, size[:, k], wrap[k]))
-            weight = weight * (frac[k] if bit else 1.0 - frac[k])
+            idx.append(wrap_index(xp, base[k].astype(np.int64) + bit, size[:, k], wrap[k]))
+            weight = weight * xp.where(linear, frac[k] if bit else 1.0 - frac[k], (under[k] == bit) * 1.0)
         out = out + weight[:, None] * _fetch(xp, prep, level, idx, face)
     return out
 
@@ -308,9 +300,10 @@ def _mip_lookup(xp, prep, coords, lam):
     f = xp.where(minified & (mode == 2), lc - xp.floor(lc), 0.0)
     d2 = xp.minimum(d1 + (f > 0.0), q)
     linear = xp.where(minified, prep.min_linear, prep.mag_linear)
-    first = filter_level(xp, prep, d1.astype(np.int64), coords, linear)
-    second = filter_level(xp, prep, d2.astype(np.int64), coords, linear)
-    return (1.0 - f)[:, None] * first + f[:, None] * second
+    P = lam.shape[0]
+    both = filter_level(xp, prep, xp.concatenate([d1, d2]).astype(np.int64), xp.concatenate([coords, coords]),
+                        xp.concatenate([linear, linear]))                # the two levels in one call
+    return (1.0 - f)[:, None] * both[:P] + f[:, None] * both[P:]
 
 
 def _axis_lengths(xp, jt):
