@@ -2,6 +2,7 @@
 start-up, in one run, printed as tables and written as bench.json and bench.png.
 
     python -m bench [--quick] [--out bench-out] [--threads N] [--only renderers,reference,suite,startup,goals]
+                    [--catalogue 64,256|none]
 
 `goals` measures issue 20's targets and says which are met (the whole-catalogue runs, minutes
 each, only without --quick).
@@ -28,13 +29,13 @@ FULL = {
     "repeat": 5, "budget_s": 3.0,
     "softpipe_max_work": 1024 * 1024 * 1000,     # pixels × triangles beyond which softpipe is skipped
     "reference": [(64, 16), (64, 64), (128, 64), (128, 256), (256, 256), (256, 1000), (512, 2000)],
-    "suite": {"features": "core", "examples": 5}, "startup": True,
+    "suite": {"features": "core", "examples": 5}, "startup": {"numba": True},
 }
 QUICK = {
     "sizes": [64], "triangles": [100], "named": [(128, 64)], "repeat": 1, "budget_s": 0.5,
     "softpipe_max_work": 1 << 40,
     "reference": [(32, 4), (32, 16), (64, 16)],
-    "suite": {"features": "mesh.triangles", "examples": 1}, "startup": True,
+    "suite": {"features": "mesh.triangles", "examples": 1}, "startup": {"numba": False},
 }
 PARTS = ("renderers", "reference", "suite", "startup", "goals")
 
@@ -115,6 +116,9 @@ def print_suite(res: dict) -> None:
 def print_startup(res: dict) -> None:
     print("\nStart-up (fresh process; cold = empty compilation cache, warm = the cache the cold one left)")
     for name, r in res.items():
+        if "not_measured" in r:
+            print(f"  {name:10} not measured with {r['not_measured']} (its cold start compiles every kernel: minutes)")
+            continue
         for kind in ("cold", "warm"):
             m = r[kind]
             if "error" in m:
@@ -138,11 +142,23 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default="bench-out", help="folder for bench.json and bench.png")
     ap.add_argument("--threads", type=int, default=os.cpu_count(), help="threads for numba and llvmpipe alike")
     ap.add_argument("--only", default=",".join(PARTS), help="comma-separated parts: " + ", ".join(PARTS))
+    ap.add_argument("--catalogue", default="64,256", metavar="SIZES",
+                    help="target sizes of the whole-catalogue goals, comma-separated, or 'none' (minutes to hours each)")
     args = ap.parse_args(argv)
     parts = [p for p in args.only.split(",") if p]
     bad = [p for p in parts if p not in PARTS]
     if bad:
         print(f"python -m bench: error: --only {','.join(bad)}: not one of {', '.join(PARTS)}", file=sys.stderr)
+        return 2
+    try:
+        sizes = [] if args.catalogue == "none" else [int(x) for x in args.catalogue.split(",") if x]
+    except ValueError:
+        print(f"python -m bench: error: --catalogue {args.catalogue}: not comma-separated sizes or 'none'", file=sys.stderr)
+        return 2
+    known = [size for size, _ in goals.CATALOGUE_GOALS]
+    if any(size not in known for size in sizes):
+        print(f"python -m bench: error: --catalogue {args.catalogue}: the goals are at {', '.join(map(str, known))}",
+              file=sys.stderr)
         return 2
     cfg = QUICK if args.quick else FULL
     renderers.set_threads(args.threads)
@@ -159,11 +175,11 @@ def main(argv=None) -> int:
     if "suite" in parts:
         result["suite"] = bench_suite(cfg["suite"])
         print_suite(result["suite"])
-    if "startup" in parts and cfg["startup"]:
-        result["startup"] = startup.measure()
+    if "startup" in parts:
+        result["startup"] = startup.measure(**cfg["startup"])
         print_startup(result["startup"])
     if "goals" in parts:
-        result["goals"] = goals.measure(args.quick, cfg["repeat"], cfg["budget_s"])
+        result["goals"] = goals.measure(args.quick, cfg["repeat"], cfg["budget_s"], sizes)
         goals.print_goals(result["goals"])
     result["duration_s"] = time.time() - started
     out = Path(args.out)
