@@ -3,14 +3,14 @@ summary.json and on the feature page. For every feature whose scenes the referen
 parameter its § section names takes more than one value in one small run of the generated
 examples alone (`--cases '*/search'`), and the clamp- and limit-reaching values are among them.
 
-The composition family is left out: the reference does not yet draw its scenes, so its search
-stops at the first example (tests/conftest.py, REFERENCE_PENDING_FAMILIES).
+The composition family is asserted on its triangle count only, until its sections' parameters
+are named from a run.
 """
 import pytest
 
 from conformance.features import all_features
 from reports.html import feature_page_name
-from tests.conftest import REFERENCE_PENDING_FAMILIES, load_summary, run_cli
+from tests.conftest import load_summary, run_cli
 
 S = "passes.draws.state."
 D = "passes.draws."
@@ -76,7 +76,10 @@ NAMED = {
     "shader.seed_program": {D + "material.ks": None, "passes.lights.direction.z": None},
     "lod.select": {D + "lod.rule": {"distance", "size"}, "lod_budget": None, D + "lod.radius": None},
 }
-JUDGED = [f.id for f in all_features() if f.family not in REFERENCE_PENDING_FAMILIES]
+# the composition family: only the triangle count so far (its sections' parameters are the other
+# families' — name them from a run's coverage before this branch lands)
+NAMED.update({f.id: {"triangles_per_pass": None} for f in all_features() if f.family == "compose"})
+JUDGED = [f.id for f in all_features()]
 
 
 @pytest.fixture(scope="module")
