@@ -15,7 +15,7 @@ import numpy as np
 from conformance.contract.precision import Precision
 from conformance.contract.scene import Scene
 
-from . import ambiguity, area_coverage, envmap, lod, quantize, raster, texture
+from . import ambiguity, area_coverage, envmap, jaxconfig, lod, quantize, raster, texture
 from conformance.contract.expectation import Expectation
 from .triangle_setup import SHADE_BUMP, SHADE_ENV, SHADE_SEED, SnapModel, bucket, build_table, pad_rows
 
@@ -53,8 +53,11 @@ def render(scene: Scene, precision: Precision | None = None, ties: str = "top-le
     table = build_table(scene, snap, plan)
     t_setup = time.perf_counter()
     env = _kernel_env(target, precision, snap, plan, ambiguity.tie_directions(ties))
+    traces = compilation_count()
     buffers, tiles, size = _rasterize(scene, table, env, snap, plan)
     t_raster = time.perf_counter()
+    if compilation_count() != traces:           # only a new program adds mappings
+        jaxconfig.relieve_map_pressure()
     out = _expectation(scene, precision, buffers)
     info = {
         "compilations": compilation_count(),

@@ -572,3 +572,26 @@ def test_tiles_are_stitched_where_the_target_is_wider_than_a_tile():
     want = (np.arange(width) + 0.5) / width
     np.testing.assert_allclose(e.color[..., 0], np.broadcast_to(want, (4, width)), atol=1e-7)
     assert not e.ambiguous.any()
+
+
+def test_a_long_run_drops_its_programs_before_the_mapping_limit(monkeypatch):
+    """XLA's CPU programs hold ~1,000 memory mappings each; past the headroom of
+    vm.max_map_count the reference drops them (reference/jaxconfig.py), or a search over many
+    scene structures segfaults XLA. A dropped program comes back from the persistent cache
+    and draws the same image."""
+    from reference import jaxconfig, raster
+    if jaxconfig._map_limit() is None:
+        pytest.skip("no vm.max_map_count here (not Linux)")
+    s = scene(quad(-0.5, -0.5, 0.5, 0.5, color=GREEN))
+    first = render(s)
+    held = jaxconfig.mapped_regions()
+    assert raster.tile_program._cache_size() > 0
+    monkeypatch.setattr(jaxconfig, "MAP_HEADROOM", 1.0)
+    assert not jaxconfig.relieve_map_pressure()
+    monkeypatch.setattr(jaxconfig, "MAP_HEADROOM", 0.0)
+    assert jaxconfig.relieve_map_pressure()
+    assert raster.tile_program._cache_size() == 0
+    assert jaxconfig.mapped_regions() < held - 100        # the programs' mappings went with them
+    again = render(s)                  # builds the program again, and render() itself relieves
+    assert raster.tile_program._cache_size() == 0
+    np.testing.assert_array_equal(again.color, first.color)
