@@ -47,11 +47,16 @@ UNSUPPORTED = {
     "texture.procedural": "a procedural texture is evaluated per pixel; fixed function samples stored texels",
     **{f: "no accumulation buffer: an EGL surfaceless context has no accumulation bits and a framebuffer "
           "object no accumulation attachment" for f in ("accum.buffer", "accum.motion_blur", "accum.depth_of_field")},
-    **{f"compose.{name}": "the composition family is judged only where the reference draws "
-                          "every family in one fragment chain (docs/spec.md, \"The fragment pipeline, in one "
-                          "order\"); the single-family features it combines are declared"
-       for name in ("textured_fog", "lit_texture", "alpha_cutout", "textured_blend", "shadow_on_texture",
-                    "multipass_textured", "shading_tricks", "pipeline")},
+    **{f"compose.{name}": "its scenes light textured draws with specular k_s > 0, " + support.BLINN
+       for name in ("textured_fog", "lit_texture", "alpha_cutout", "textured_blend")},
+    "compose.multipass_textured": "its passes accumulate (no accumulation buffer here) and light with "
+                                  "specular k_s > 0 (Blinn–Phong in fixed function)",
+    "compose.shading_tricks": "its draws are bump-mapped or bump-environment-mapped: per-pixel normals "
+                              "and dependent reads, which GL's texture environment cannot make",
+    "compose.pipeline": "its passes draw bump mapping and the accumulation buffer, neither of which "
+                        "fixed function has",
+    "compose.shadow_on_texture": "every family it draws is declared, but the composed scenes have not been "
+                                 "compared on glfixed yet: declare it once a run of it is read",
 }
 
 ATTACHMENTS = {   # (depth format, stencil bits) -> [(internal format, attachment point)]
