@@ -29,11 +29,15 @@ def textures_used(scene) -> list:
 
 
 def stack_textures(textures) -> np.ndarray:
-    """(T, 6, S, S, 4) float64 of the given contract textures (level 0 in [0, 1]), S a power of two."""
-    side = 1
+    """(T, 6, S, S, 4) float64 of the given contract textures (level 0 in [0, 1]), S a power of two
+    of at least 16 and T a power of two (padding: scenes of similar textures share a program)."""
+    side = 16
     while side < max([max(t.size) for t in textures] or [1]):
         side *= 2
-    out = np.zeros((max(len(textures), 1), 6, side, side, 4))
+    count = 1
+    while count < len(textures):
+        count *= 2
+    out = np.zeros((count, 6, side, side, 4))
     for i, t in enumerate(textures):
         base = t.base()
         if t.kind == "cube":

@@ -169,10 +169,18 @@ class Prepared:
         """Build levels, sizes (and the summed-area table); returns the real level count."""
         if sampler.footprint == "ripmap":
             grid = ripmap_grid(texture)
-            self.rip_shape = (len(grid), len(grid[0]))
-            self.levels = _pad([lvl for row in grid for lvl in row])
-            self.sizes = np.array([lvl.shape[1::-1] for row in grid for lvl in row], dtype=np.int64)
-            count = len(self.sizes)
+            # the grid padded to P×P reductions of power-of-two extents (P from the padded size),
+            # the real na×nb as data: every ripmap of similar size shares one program
+            side = max(_extent(n, texture.kind) for n in texture.size).bit_length()
+            self.rip_shape = (side, side)
+            self.rip = np.array([len(grid), len(grid[0])], dtype=np.float64)
+            one = np.zeros((1, 1, 4))
+            cells = [grid[a][b] if a < len(grid) and b < len(grid[0]) else one
+                     for a in range(side) for b in range(side)]
+            self.levels = _pad(cells, texture.kind)
+            self.sizes = np.array([lvl.shape[1::-1] for lvl in cells], dtype=np.int64)
+            self.names += ("rip",)
+            count = len(grid) * len(grid[0])
         else:
             chain = mip_chain(texture) if sampler.mip_filter != "none" else [texture.base()]
             extent = max(_extent(n, texture.kind) for n in texture.size)
@@ -185,8 +193,12 @@ class Prepared:
             count = len(chain)
         self.names += ("levels", "sizes")
         if sampler.footprint == "sat":
-            self.sat = summed_area(_periodic(texture.base(), sampler.wrap))
-            self.names += ("sat",)
+            table = summed_area(_periodic(texture.base(), sampler.wrap))
+            # padded to power-of-two (+1) extents like the levels; the real extent is data
+            self.sat_size = np.array([table.shape[1] - 1, table.shape[0] - 1], dtype=np.float64)
+            self.sat = np.zeros((_extent(table.shape[0] - 1, "2d") + 1, _extent(table.shape[1] - 1, "2d") + 1, 4))
+            self.sat[:table.shape[0], :table.shape[1]] = table
+            self.names += ("sat", "sat_size")
         return count
 
     # the sampler's data, by name (numpy here, traced after `bound`)
@@ -367,22 +379,23 @@ def _ripmap_pair(xp, lam, last, mode):
 def _ripmap_lookup(xp, prep, coords, jt, bias):
     """Ripmap: u and v each pick their own reduction from the footprint's extent along that
     axis, max(|∂s/∂x|, |∂s/∂y|); mip_filter nearest rounds each, linear blends the four levels."""
-    na, nb = prep.rip_shape
+    nb = prep.rip_shape[1]                      # the padded grid's row length (static)
+    na_real, nb_real = prep.array(xp, "rip")[0], prep.array(xp, "rip")[1]
     la = _log2(xp, xp.maximum(xp.abs(jt[:, 0, 0]), xp.abs(jt[:, 0, 1]))) + bias
     lb = _log2(xp, xp.maximum(xp.abs(jt[:, 1, 0]), xp.abs(jt[:, 1, 1]))) + bias
     linear = xp.where(xp.maximum(la, lb) > 0.0, prep.min_linear, prep.mag_linear)
     at = lambda a, b: filter_level(xp, prep, a * nb + b, coords, linear)  # noqa: E731
-    a1, a2, fa = _ripmap_pair(xp, la, na - 1.0, prep.mip)
-    b1, b2, fb = _ripmap_pair(xp, lb, nb - 1.0, prep.mip)
+    a1, a2, fa = _ripmap_pair(xp, la, na_real - 1.0, prep.mip)
+    b1, b2, fb = _ripmap_pair(xp, lb, nb_real - 1.0, prep.mip)
     return ((1 - fa) * ((1 - fb) * at(a1, b1) + fb * at(a1, b2))
             + fa * ((1 - fb) * at(a2, b1) + fb * at(a2, b2)))
 
 
-def _sat_integral(xp, table, x, y, wrap):
+def _sat_integral(xp, table, size, x, y, wrap):
     """∫₀ˣ∫₀ʸ of the texture extended by its wrap mode (signed), x, y in texels: the table read
     bilinearly (exact for piecewise-constant texels), periodic for repeat/mirror, the edge texels
-    continued for clamp."""
-    h, w = table.shape[0] - 1, table.shape[1] - 1
+    continued for clamp. `size` is the table's real (w, h), the rest of it padding."""
+    w, h = size[0], size[1]
 
     def read(xi, yi):                         # bilinear in the table, 0 ≤ xi ≤ w, 0 ≤ yi ≤ h
         x0 = xp.clip(xp.floor(xi), 0, w - 1).astype(np.int64)
@@ -418,7 +431,7 @@ def _sat_lookup(xp, prep, coords, jt):
     hv = xp.maximum(0.5 * (xp.abs(jt[:, 1, 0]) + xp.abs(jt[:, 1, 1])), 0.5)
     s, t = coords[:, 0] * w, coords[:, 1] * h
     x0, x1, y0, y1 = s - hu, s + hu, t - hv, t + hv
-    I = lambda x, y: _sat_integral(xp, prep.array(xp, "sat"), x, y, wrap)  # noqa: E731
+    I = lambda x, y: _sat_integral(xp, prep.array(xp, "sat"), prep.array(xp, "sat_size"), x, y, wrap)  # noqa: E731
     total = I(x1, y1) - I(x0, y1) - I(x1, y0) + I(x0, y0)
     return total / (4.0 * hu * hv)[:, None]
 
