@@ -2,9 +2,6 @@
 summary.json and on the feature page. For every feature whose scenes the reference judges, each
 parameter its § section names takes more than one value in one small run of the generated
 examples alone (`--cases '*/search'`), and the clamp- and limit-reaching values are among them.
-
-The composition family is asserted on its triangle count only, until its sections' parameters
-are named from a run.
 """
 import pytest
 
@@ -76,9 +73,19 @@ NAMED = {
     "shader.seed_program": {D + "material.ks": None, "passes.lights.direction.z": None},
     "lod.select": {D + "lod.rule": {"distance", "size"}, "lod_budget": None, D + "lod.radius": None},
 }
-# the composition family: only the triangle count so far (its sections' parameters are the other
-# families' — name them from a run's coverage before this branch lands)
-NAMED.update({f.id: {"triangles_per_pass": None} for f in all_features() if f.family == "compose"})
+# the composition family: what each feature draws into the same draw or across passes
+COMBINE = {D + "stages.combine": None, "triangles_per_pass": None}
+NAMED.update({
+    "compose.textured_fog": {**COMBINE, S + "fog.mode": {"linear", "exp", "exp2"}, S + "fog.start": None},
+    "compose.lit_texture": {**COMBINE, "passes.lights.direction.x": None, D + "material.ks": None},
+    "compose.alpha_cutout": {**COMBINE, S + "alpha.func": None, S + "alpha.ref": None},
+    "compose.textured_blend": {**COMBINE, S + "blend.enabled": {True, False}, S + "blend.src_rgb": None},
+    "compose.shadow_on_texture": {**COMBINE, S + "stencil.dppass": None, S + "blend.enabled": {True, False}},
+    "compose.multipass_textured": {**COMBINE, "passes.accum.op": None, "target.supersample": None},
+    "compose.shading_tricks": {**COMBINE, D + "bump.height": None, S + "blend.enabled": None},
+    "compose.pipeline": {**COMBINE, S + "stencil.func": None, S + "fog.mode": None, S + "blend.src_rgb": None,
+                         "passes.accum.op": None},
+})
 JUDGED = [f.id for f in all_features()]
 
 
