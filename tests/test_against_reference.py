@@ -63,23 +63,43 @@ def _capabilities(backend) -> set:
     return set(registry.resolve(backend).CAPABILITIES)
 
 
-@pytest.mark.parametrize("backend, driver", [("numba", "auto"), ("moderngl", "llvmpipe"), ("moderngl", "softpipe")])
-def test_backend_matches_reference(backend, driver, tmp_path):
-    if backend == "moderngl" and (why := egl_available()):
-        pytest.skip(why)
-    out = tmp_path / "run"
+COLUMNS = [("numba", "auto"), ("moderngl", "llvmpipe"), ("moderngl", "softpipe")]
+
+
+@pytest.fixture(scope="module")
+def catalogue_run(tmp_path_factory):
+    """One run of every column: the reference builds each program once for all three (three
+    runs built them three times), and each column is still judged on its own rows."""
+    gl_missing = egl_available()
+    backends, drivers = ("numba", []) if gl_missing else ("numba,moderngl", ["--driver", "llvmpipe,softpipe"])
+    out = tmp_path_factory.mktemp("catalogue") / "run"
     # the baseline's size (64, the default): its entries name directed cases, fixed scenes at that size
-    done = conformance("run", "--backend", backend, "--driver", driver, "--cases", ",".join(_case_patterns()),
+    done = conformance("run", "--backend", backends, *drivers, "--cases", ",".join(_case_patterns()),
                        "--examples", 8, "--seed", 1, "--out", out, "--quiet",
-                       "--expectations", EXPECTATIONS, "--timeout", 300)
-    rows = load_summary(out)["rows"]
+                       "--expectations", EXPECTATIONS, "--timeout", 300, timeout=1500)
+    return done, load_summary(out)["rows"], gl_missing
+
+
+@pytest.mark.parametrize("backend, driver", COLUMNS)
+def test_backend_matches_reference(backend, driver, catalogue_run):
+    done, rows, gl_missing = catalogue_run
+    if backend == "moderngl" and gl_missing:
+        pytest.skip(gl_missing)
+    name = "numba" if backend == "numba" else backend
+    rows = [r for r in rows if r["backend"] == name and (backend == "numba" or r["driver"] == driver)]
+    assert rows, f"no rows for {backend}/{driver}: {done.stdout[-2000:]}"
     bad = [(r["feature"], r["status"], r.get("reason", "")) for r in rows
            if r["status"] not in ("pass", "warn", "expected-fail", "flake", "unsupported")]
-    assert not bad, done.stdout[-4000:]
-    assert done.returncode == 0
+    assert not bad, (bad, done.stdout[-4000:])
     judged = {r["feature"] for r in rows if r["status"] != "unsupported"}
     assert judged == {f.id for f in _judged_features()} & _capabilities(backend)
     assert set(ALL_CASES) <= judged
+
+
+def test_the_catalogue_run_exits_as_its_rows_say(catalogue_run):
+    """Exit 0: every column conforms, or deviates only as tests/expectations.toml records."""
+    done, rows, _ = catalogue_run
+    assert done.returncode == 0, done.stdout[-4000:] + done.stderr[-2000:]
 
 
 def _children(pid: int) -> list:
