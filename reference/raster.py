@@ -387,8 +387,26 @@ def _samples(env, th, tw):
 WINDOW = 8
 
 
-@partial(jax.jit, static_argnames=("th", "tw", "with_bump", "with_env", "plan"))
+# XLA's newer CPU fusion emitters cost a fifth to a third more compile time per program and win
+# nothing at run time here (measured; images bit-identical, the exactness sample unchanged).
+# LLVM's optimiser is kept: without it (xla_backend_optimization_level 0) programs compile 2.8×
+# faster but run 2–4× slower and round differently (a depth tolerance moved by 1.5e-12).
+_STATIC = ("th", "tw", "with_bump", "with_env", "plan")
+_OPTIONS = {"xla_cpu_use_fusion_emitters": False}
+
+
 def tile_program(tri, env, th, tw, with_bump=False, with_env=False, plan=()):
+    """Render one th×tw tile of samples for every candidate (`_tile_body`), compiled once per
+    structure."""
+    return _program(tri, env, th=th, tw=tw, with_bump=with_bump, with_env=with_env, plan=plan)
+
+
+def cached_programs() -> int:
+    """How many compiled tile programs this process holds."""
+    return _program._cache_size()
+
+
+def _tile_body(tri, env, th, tw, with_bump=False, with_env=False, plan=()):
     """Render one th×tw tile of samples for every candidate.
 
     th and tw must be multiples of min(WINDOW, th) and min(WINDOW, tw). Returns colour
@@ -410,3 +428,6 @@ def tile_program(tri, env, th, tw, with_bump=False, with_env=False, plan=()):
     (color, dq, _, sens_c, sens_d, sten, _, _), _ = lax.scan(
         partial(_step, env, xs, ys, win, with_bump, with_env, plan), init, tri)
     return color, dq, jnp.max(sens_c, axis=1), jnp.max(sens_d, axis=0), sten[0]
+
+
+_program = jax.jit(_tile_body, static_argnames=_STATIC, compiler_options=_OPTIONS)

@@ -585,13 +585,13 @@ def test_a_long_run_drops_its_programs_before_the_mapping_limit(monkeypatch):
     s = scene(quad(-0.5, -0.5, 0.5, 0.5, color=GREEN))
     first = render(s)
     held = jaxconfig.mapped_regions()
-    assert raster.tile_program._cache_size() > 0
+    assert raster.cached_programs() > 0
     monkeypatch.setattr(jaxconfig, "MAP_HEADROOM", 1.0)
     assert not jaxconfig.relieve_map_pressure()
     monkeypatch.setattr(jaxconfig, "MAP_HEADROOM", 0.0)
     assert jaxconfig.relieve_map_pressure()
-    assert raster.tile_program._cache_size() == 0
+    assert raster.cached_programs() == 0
     assert jaxconfig.mapped_regions() < held - 100        # the programs' mappings went with them
     again = render(s)                  # builds the program again, and render() itself relieves
-    assert raster.tile_program._cache_size() == 0
+    assert raster.cached_programs() == 0
     np.testing.assert_array_equal(again.color, first.color)
