@@ -580,8 +580,10 @@ def test_a_long_run_drops_its_programs_before_the_mapping_limit(monkeypatch):
     scene structures segfaults XLA. A dropped program comes back from the persistent cache
     and draws the same image."""
     from reference import jaxconfig, raster
-    if jaxconfig._map_limit() is None:
-        pytest.skip("no vm.max_map_count here (not Linux)")
+    if jaxconfig._map_limit() is None:                   # not Linux: no limit, nothing dropped
+        monkeypatch.setattr(jaxconfig, "MAP_HEADROOM", 0.0)
+        assert not jaxconfig.relieve_map_pressure()
+        return
     s = scene(quad(-0.5, -0.5, 0.5, 0.5, color=GREEN))
     first = render(s)
     held = jaxconfig.mapped_regions()
