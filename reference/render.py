@@ -66,7 +66,7 @@ def render(scene: Scene, precision: Precision | None = None, ties: str = "top-le
         "bucket": size, "tiles": len(tiles), "tile_shape": list(buffers["tile"]),
         "candidates": ambiguity.N_CANDIDATES, "delta_px": snap.delta, "ties": ties,
         "exact_triangles": int(np.count_nonzero(table["valid"] & (table["delta"] == 0))),
-        "texture_entries": len(plan.entries),
+        "texture_entries": plan.entries,
         **({"lod_levels": lod_levels} if lod_levels else {}),
         "time_s": time.perf_counter() - t0, "setup_s": t_setup - t0, "raster_s": t_raster - t_setup,
     }

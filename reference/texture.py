@@ -4,10 +4,12 @@ combines, and the colour range the backend's declared texture precision implies 
 JAX, after shading and before the alpha test (docs/spec.md, "The fragment pipeline").
 
 Setup (numpy, per draw): `Plan` collects the distinct (texture, sampler, combine) entries of a
-scene — their static description is part of the compiled program's key, their tables (levels,
-sizes, summed-area table, pattern) travel as arguments — and each triangle row carries its
-stages' plan indices, the inverse of its clip-space (X, Y, W) rows and its stages' vertex
-coordinates. In the kernel (raster.py) `apply` evaluates the stages at a window of samples.
+scene and groups those of one static description (kind, filter footprint, table shapes): each
+group's description is part of the compiled program's key, and its members' tables (levels,
+sizes, summed-area table, pattern, combine op) travel stacked as arguments, so a scene of five
+2×2 textures compiles one lookup, not five. Each triangle row carries its stages' group and
+member, the inverse of its clip-space (X, Y, W) rows and its stages' vertex coordinates. In the
+kernel (raster.py) `apply` evaluates the stages at a window of samples, one loop over the slots.
 
 Tolerance follows dEQP's texture lookup verifier: every lookup is repeated over the ranges the
 declared precision allows — derivatives from any of the four 2×2-quad differences (when the
@@ -37,7 +39,7 @@ from . import texture_sampling as ts
 from . import transform
 
 COORD_FLOAT_ERROR = 2.0 ** -20      # relative float32 error of an interpolated coordinate (procedural)
-FIELDS = ("tplan", "tminv", "tcv")
+FIELDS = ("tplan", "tmem", "tminv", "tcv")
 SLOTS = MAX_STAGES + 1              # the stages, after the program's own texture stage
 COMBINES = COMBINE_OPS + ("seed",)  # a stage's combine op, as an index (the program's is `seed`)
 
@@ -59,15 +61,20 @@ class PrecisionKey:
 
 
 class Plan:
-    """The distinct stage entries (Prepared texture + sampler, combine op, coordinate count) of
-    one scene, in first-use order; `static()` keys the compiled program, `tables()` feeds it."""
+    """The distinct stage entries (Prepared texture + sampler, combine op) of one scene, grouped
+    by static description (`Prepared.key()` and the coordinate count) in first-use order;
+    `static()` keys the compiled program, `tables()` feeds it."""
 
     def __init__(self, scene, precision: Precision):
         self.scene, self.precision = scene, PrecisionKey.of(precision)
-        self.entries, self.prepared, self.combines, self._index = [], [], [], {}
-        self.slots = 0              # the most stages of any draw
+        self.groups, self.members, self._index = [], [], {}    # members[g]: [(Prepared, combine)]
 
-    def index(self, stage) -> int:
+    @property
+    def entries(self) -> int:
+        return len(self._index)
+
+    def index(self, stage) -> tuple[int, int]:
+        """The (group, member) of a stage's entry."""
         name = stage.sampler.texture
         texture = self.scene.texture(name)
         smp = stage.sampler
@@ -77,23 +84,37 @@ class Plan:
             if stage.combine == "seed":            # the program's chain is always generated
                 texture = replace(texture, mipmaps="auto")
             prep = ts.Prepared(texture, stage.sampler)
-            n = 2 if texture.kind == "2d" else 3         # a cube stage reads a direction
-            self._index[found] = len(self.entries)
-            self.entries.append((prep.key(), n))
-            self.prepared.append(prep)
-            self.combines.append(COMBINES.index(stage.combine))
+            key = (prep.key(), 2 if texture.kind == "2d" else 3)     # a cube stage reads a direction
+            if key not in self.groups:
+                self.groups.append(key)
+                self.members.append([])
+            g = self.groups.index(key)
+            self._index[found] = (g, len(self.members[g]))
+            self.members[g].append((prep, COMBINES.index(stage.combine)))
         return self._index[found]
 
     def static(self) -> tuple:
-        return (self.precision, tuple(self.entries), self.slots) if self.entries else ()
+        return (self.precision, tuple(self.groups)) if self.groups else ()
 
     def tables(self) -> tuple:
-        """Each entry's tables and its combine op (data: one program serves every op)."""
-        return tuple(dict(p.tables(), combine=np.int32(c)) for p, c in zip(self.prepared, self.combines))
+        """Each group's tables stacked over its members (padded to 1, 2, 4, … by repeating the
+        last, so a scene with one more texture of a kind seldom needs a new program), the
+        combine op among them (data: one program serves every op)."""
+        out = []
+        for members in self.members:
+            padded = members + members[-1:] * (_member_bucket(len(members)) - len(members))
+            stacked = {n: np.stack([p.tables()[n] for p, _ in padded]) for n in padded[0][0].names}
+            out.append(dict(stacked, combine=np.array([c for _, c in padded], np.int32)))
+        return tuple(out)
+
+
+def _member_bucket(n: int) -> int:
+    return 1 << (n - 1).bit_length()
 
 
 def empty(n: int) -> dict:
-    return {"tplan": np.full((n, SLOTS), -1, np.int32), "tminv": np.zeros((n, 3, 3)),
+    return {"tplan": np.full((n, SLOTS), -1, np.int32), "tmem": np.zeros((n, SLOTS), np.int32),
+            "tminv": np.zeros((n, 3, 3)),
             "tcv": np.zeros((n, SLOTS, 3, 3))}
 
 
@@ -108,15 +129,15 @@ def program_stage(draw) -> TextureStage:
 
 
 def fill(rows: dict, plan: Plan, pas, draw, tri: np.ndarray) -> None:
-    """Write one draw's stages into its rows: plan indices, inverse clip rows, vertex coords."""
+    """Write one draw's stages into its rows: plan group and member, inverse clip rows, vertex
+    coords."""
     stages = ((program_stage(draw),) if draw.program is not None else ()) + tuple(draw.stages)
     if not stages:
         return
     clip = _clip(plan.scene, pas, draw)[tri]                          # (n, 3, 4)
     rows["tminv"][:] = [_inverse_rows(c) for c in clip]
-    plan.slots = max(plan.slots, len(stages))
     for slot, stage in enumerate(stages):
-        rows["tplan"][:, slot] = plan.index(stage)
+        rows["tplan"][:, slot], rows["tmem"][:, slot] = plan.index(stage)
         cv = _stage_vertex_coords(plan.scene, pas, draw, stage)[tri]   # (n, 3, m)
         rows["tcv"][:, slot, :, :cv.shape[2]] = cv
 
@@ -343,10 +364,12 @@ def _combine_range(op, c, c_lo, c_hi, t, t_lo, t_hi, spec):
 
 # ---------------------------------------------------------------- in the kernel
 
-def _stage(entry, prec, tables, env, t, slot, xy, K, spec, carry):
+def _stage(group, prec, tables, env, t, xy, K, spec, slot, carry):
     """One stage at the window's samples xy (P, 2): lookup range, then the combine range of
-    the colour so far (K·P, 4 per candidate) with it."""
-    key, n = entry
+    the colour so far (K·P, 4 per candidate) with it. tables: the group's, stacked over its
+    members; the row's member for this slot picks its own."""
+    key, n = group
+    tables = {name: a[t["tmem"][slot]] for name, a in tables.items()}
     prep = ts.Prepared.bound(key, tables)
     op = tables["combine"]
     size, k = env["size"], env["k"]
@@ -367,8 +390,10 @@ def apply(env, t, plan, X, Y, col, scol, spec, sspec):
     """The draw's texture stages at one window of samples, every candidate: col and scol
     (4, K, wh, ww), the shaded colour and its sensitivity, become the textured colour and
     its spread (the largest distance from it to either end of its range). spec and sspec
-    (3, wh, ww): the program's interpolated Spec and its sensitivity (its `seed` stage)."""
-    prec, entries, slots = plan
+    (3, wh, ww): the program's interpolated Spec and its sensitivity (its `seed` stage).
+    One loop over the slots, one lookup per group: the program's size does not grow with
+    the stages a draw chains or the textures a scene uses."""
+    prec, groups = plan
     K, wh, ww = col.shape[1:]
     xy = jnp.stack([jnp.broadcast_to(X, (wh, ww)), jnp.broadcast_to(Y, (wh, ww))], axis=-1).reshape(-1, 2)
     flat = lambda a: jnp.moveaxis(a, 0, -1).reshape(-1, a.shape[0])     # noqa: E731  (K·P, channels)
@@ -377,10 +402,10 @@ def apply(env, t, plan, X, Y, col, scol, spec, sspec):
     c = flat(col)
     s = flat(jnp.broadcast_to(jnp.max(scol, axis=1, keepdims=True), scol.shape))
     carry = (c, jnp.clip(c - s, 0.0, 1.0), jnp.clip(c + s, 0.0, 1.0))
-    for slot in range(slots):
-        branches = [lambda carry: carry] + [
-            partial(_stage, entry, prec, env["tex"][i], env, t, slot, xy, K, spec) for i, entry in enumerate(entries)]
-        carry = lax.switch(t["tplan"][slot] + 1, branches, carry)
+    branches = [lambda slot, carry: carry] + [
+        partial(_stage, group, prec, env["tex"][g], env, t, xy, K, spec) for g, group in enumerate(groups)]
+    carry = lax.fori_loop(0, SLOTS, lambda slot, carry: lax.switch(t["tplan"][slot] + 1, branches, slot, carry),
+                          carry)
     c, lo, hi = carry
     spread = jnp.maximum(hi - c, c - lo)
     back = lambda a: jnp.moveaxis(a.reshape(K, wh, ww, 4), -1, 0)       # noqa: E731
