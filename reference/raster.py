@@ -387,8 +387,10 @@ def _samples(env, th, tw):
 WINDOW = 8
 
 
-# XLA's newer CPU fusion emitters cost a fifth to a third more compile time per program and win
-# nothing at run time here (measured; images bit-identical, the exactness sample unchanged).
+# XLA's newer CPU fusion emitters cost a fifth to a third more compile time per textured program
+# and win nothing at its run time (measured; images bit-identical, the exactness sample
+# unchanged), so textured programs compile without them. An untextured program keeps them: without
+# them a 512²/2,000-triangle lit scene ran 1.8× slower (25.5 s against 13.9 s warm).
 # LLVM's optimiser is kept: without it (xla_backend_optimization_level 0) programs compile 2.8×
 # faster but run 2–4× slower and round differently (a depth tolerance moved by 1.5e-12).
 _STATIC = ("th", "tw", "with_bump", "with_env", "plan")
@@ -398,12 +400,13 @@ _OPTIONS = {"xla_cpu_use_fusion_emitters": False}
 def tile_program(tri, env, th, tw, with_bump=False, with_env=False, plan=()):
     """Render one th×tw tile of samples for every candidate (`_tile_body`), compiled once per
     structure."""
-    return _program(tri, env, th=th, tw=tw, with_bump=with_bump, with_env=with_env, plan=plan)
+    program = _textured_program if plan else _program
+    return program(tri, env, th=th, tw=tw, with_bump=with_bump, with_env=with_env, plan=plan)
 
 
 def cached_programs() -> int:
     """How many compiled tile programs this process holds."""
-    return _program._cache_size()
+    return _program._cache_size() + _textured_program._cache_size()
 
 
 def _tile_body(tri, env, th, tw, with_bump=False, with_env=False, plan=()):
@@ -430,4 +433,5 @@ def _tile_body(tri, env, th, tw, with_bump=False, with_env=False, plan=()):
     return color, dq, jnp.max(sens_c, axis=1), jnp.max(sens_d, axis=0), sten[0]
 
 
-_program = jax.jit(_tile_body, static_argnames=_STATIC, compiler_options=_OPTIONS)
+_program = jax.jit(_tile_body, static_argnames=_STATIC)
+_textured_program = jax.jit(_tile_body, static_argnames=_STATIC, compiler_options=_OPTIONS)

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.conftest import load_summary
+from tests.conftest import case_records, load_summary
 
 EXPECTATIONS = Path(__file__).parent / "expectations.toml"
 
@@ -38,6 +38,8 @@ def egl_available() -> str:
 
 WHOLE = ("core", "robust")                          # every case and 8 generated examples
 ALL_CASES = ("accum.motion_blur", "accum.depth_of_field")   # every directed case: no other test renders them
+# combinations each renderer once refused, judged on every column (no `unsupported`)
+COMBINED = ("compose.shading_tricks/cube_texture_in_a_stage_on_a_lit_cube",)
 
 
 def _case_patterns() -> list:
@@ -49,7 +51,7 @@ def _case_patterns() -> list:
             patterns.append(f"{f.id}/*")
         else:
             patterns.append(f"{f.id}/{f.directed(32)[0][0]}")
-    return patterns
+    return patterns + list(COMBINED)
 
 
 def _judged_features() -> list:
@@ -77,12 +79,12 @@ def catalogue_run(tmp_path_factory):
     done = conformance("run", "--backend", backends, *drivers, "--cases", ",".join(_case_patterns()),
                        "--examples", 8, "--seed", 1, "--out", out, "--quiet",
                        "--expectations", EXPECTATIONS, "--timeout", 300, timeout=1500)
-    return done, load_summary(out)["rows"], gl_missing
+    return done, load_summary(out)["rows"], gl_missing, out
 
 
 @pytest.mark.parametrize("backend, driver", COLUMNS)
 def test_backend_matches_reference(backend, driver, catalogue_run):
-    done, rows, gl_missing = catalogue_run
+    done, rows, gl_missing, _ = catalogue_run
     if backend == "moderngl" and gl_missing:
         pytest.skip(gl_missing)
     name = "numba" if backend == "numba" else backend
@@ -96,9 +98,19 @@ def test_backend_matches_reference(backend, driver, catalogue_run):
     assert set(ALL_CASES) <= judged
 
 
+def test_every_column_draws_the_combinations(catalogue_run):
+    """A cube texture in a texture stage (docs/spec.md): drawn and judged on every column."""
+    _, _, gl_missing, out = catalogue_run
+    records = [r for r in case_records(out) if f"{r['feature']}/{r.get('case')}" in COMBINED]
+    columns = {(r["backend"], r.get("driver")) for r in records}
+    assert len(columns) == (1 if gl_missing else 3), columns
+    assert all(r["status"] == "pass" for r in records), [(r["backend"], r.get("driver"), r["status"],
+                                                          r.get("reason")) for r in records]
+
+
 def test_the_catalogue_run_exits_as_its_rows_say(catalogue_run):
     """Exit 0: every column conforms, or deviates only as tests/expectations.toml records."""
-    done, rows, _ = catalogue_run
+    done, rows, _, _ = catalogue_run
     assert done.returncode == 0, done.stdout[-4000:] + done.stderr[-2000:]
 
 

@@ -20,7 +20,7 @@ MAX_RIP_LEVELS = 13          # log2(4096) + 1 per axis
 @dataclass(frozen=True)
 class StageKey:
     """What shapes a stage's source: everything numeric is a uniform or a texture."""
-    kind: str                 # 2d | 3d
+    kind: str                 # 2d | 3d | cube (a direction, GL's face selection)
     coords: str               # uv | uvw | object | eye
     pattern: str = "none"     # procedural pattern, or none
     footprint: str = "mip"    # mip | ripmap | sat
@@ -32,7 +32,7 @@ class StageKey:
 
     @property
     def dims(self) -> int:
-        return 3 if self.kind == "3d" else 2
+        return 2 if self.kind == "2d" else 3
 
 
 # Planted texture bugs (planted.py): one change of the source or the sampler each.
@@ -198,7 +198,7 @@ def fragment_declarations(stages, planted=()) -> str:
             body = (_SAT_CLAMP if st.wrap[0] == "clamp" else _SAT_PERIODIC).format(i=i)
             out.append(_SAT.format(i=i, integral=body))
         else:
-            sampler = "sampler3D" if st.dims == 3 else "sampler2D"
+            sampler = {"2d": "sampler2D", "3d": "sampler3D", "cube": "samplerCube"}[st.kind]
             out.append(f"uniform {sampler} u_tex{i};\n"
                        f"vec4 tex_lookup{i}(vec{n} p) {{ return texture(u_tex{i}, p{bias}); }}\n")
     return "".join(out)

@@ -12,10 +12,10 @@ summed-area tables are computed here on the CPU, as an application would precomp
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
-from backends.base import Unsupported
 from conformance.contract.texture import Sampler
 
 from . import rawgl
@@ -38,12 +38,6 @@ EDGE_TRILINEAR = Sampler(min_filter="linear", mag_filter="linear", mip_filter="l
 
 def stage_key(scene, stage) -> StageKey:
     tex = scene.texture(stage.sampler.texture)
-    if tex.kind == "cube":
-        # docs/spec.md defines a cube texture's lookup only for environment maps (the reflection
-        # vector, z flipped into GL's eye space): not which direction a stage's coordinates are
-        raise Unsupported(f"textures: cube texture {tex.name!r} in a texture stage: docs/spec.md does not "
-                          f"define a stage's cube lookup (its direction from the stage's coordinates, "
-                          f"filtering across faces), so the moderngl backend does not draw it")
     s = stage.sampler
     return StageKey(kind=tex.kind, coords=stage.coords, pattern=tex.pattern, footprint=s.footprint,
                     combine=stage.combine, mip_filter=s.mip_filter, min_filter=s.min_filter,
@@ -135,6 +129,8 @@ class TextureBinder:
 
     def bind(self, prog, uniform, tex, sampler, unit) -> dict:
         """Texture `tex` read through `sampler` on texture unit `unit`, named by `uniform`."""
+        if tex.kind == "cube":     # a face is read clamped to its edges (docs/spec.md, "Texturing")
+            sampler = replace(sampler, wrap=("clamp", "clamp", sampler.wrap[2]))
         obj, extra = self._texture(tex, sampler)
         obj.use(location=unit)
         self._sampler(sampler, sampler.footprint != "mip").use(location=unit)
