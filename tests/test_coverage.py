@@ -2,15 +2,12 @@
 summary.json and on the feature page. For every feature whose scenes the reference judges, each
 parameter its § section names takes more than one value in one small run of the generated
 examples alone (`--cases '*/search'`), and the clamp- and limit-reaching values are among them.
-
-The composition family is left out: the reference does not yet draw its scenes, so its search
-stops at the first example (tests/conftest.py, REFERENCE_PENDING_FAMILIES).
 """
 import pytest
 
 from conformance.features import all_features
 from reports.html import feature_page_name
-from tests.conftest import REFERENCE_PENDING_FAMILIES, load_summary, run_cli
+from tests.conftest import load_summary, run_cli
 
 S = "passes.draws.state."
 D = "passes.draws."
@@ -76,7 +73,20 @@ NAMED = {
     "shader.seed_program": {D + "material.ks": None, "passes.lights.direction.z": None},
     "lod.select": {D + "lod.rule": {"distance", "size"}, "lod_budget": None, D + "lod.radius": None},
 }
-JUDGED = [f.id for f in all_features() if f.family not in REFERENCE_PENDING_FAMILIES]
+# the composition family: what each feature draws into the same draw or across passes
+COMBINE = {D + "stages.combine": None, "triangles_per_pass": None}
+NAMED.update({
+    "compose.textured_fog": {**COMBINE, S + "fog.mode": {"linear", "exp", "exp2"}, S + "fog.start": None},
+    "compose.lit_texture": {**COMBINE, "passes.lights.direction.x": None, D + "material.ks": None},
+    "compose.alpha_cutout": {**COMBINE, S + "alpha.func": None, S + "alpha.ref": None},
+    "compose.textured_blend": {**COMBINE, S + "blend.enabled": {True, False}, S + "blend.src_rgb": None},
+    "compose.shadow_on_texture": {**COMBINE, S + "stencil.dppass": None, S + "blend.enabled": {True, False}},
+    "compose.multipass_textured": {**COMBINE, "passes.accum.op": None, "target.supersample": None},
+    "compose.shading_tricks": {**COMBINE, D + "bump.height": None, S + "blend.enabled": None},
+    "compose.pipeline": {**COMBINE, S + "stencil.func": None, S + "fog.mode": None, S + "blend.src_rgb": None,
+                         "passes.accum.op": None},
+})
+JUDGED = [f.id for f in all_features()]
 
 
 @pytest.fixture(scope="module")

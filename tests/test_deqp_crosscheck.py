@@ -124,8 +124,8 @@ def _gl_range(tex, s, t, jt):
                           derivative="exact", texture_latitude="gl")
     coords = np.array([[s, t]])
     J = (jt / SIDE)[None]
-    _, lo, hi = rt.stage_range(prep, coords, J, [], 0.0, precision)
-    return lo[0], hi[0]
+    _, lo, hi = rt.stage_range(prep, coords, J, [], 0.0, rt.PrecisionKey.of(precision))
+    return np.asarray(lo[0]), np.asarray(hi[0])
 
 
 @pytest.mark.parametrize("seed", range(3))
@@ -154,6 +154,6 @@ def test_the_crosscheck_can_fail():
     prep = ts.Prepared(tex, sampler)
     jt = np.array([[3.0, 3.0], [-3.0, 3.0]])             # 45°: m_u + m_v = 6 against ρ = 4.24
     _, lo, hi = rt.stage_range(prep, np.array([[0.5, 0.5]]), (jt / SIDE)[None], [], 0.0,
-                               Precision(derivative="exact"))
+                               rt.PrecisionKey.of(Precision(derivative="exact")))
     got = accepted(levels, 0.5, 0.5, jt, rng)
-    assert np.maximum(lo[0] - got, got - hi[0]).max() > HALF_STEP
+    assert np.maximum(np.asarray(lo[0]) - got, got - np.asarray(hi[0])).max() > HALF_STEP
