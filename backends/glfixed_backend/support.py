@@ -62,6 +62,3 @@ def check_stage(scene, stage, where: str) -> None:
                           f"choice per axis needs a shader")
     if stage.sampler.footprint == "sat":
         raise Unsupported(f"{where}: summed-area tables are no GL filter; the four-corner read needs a shader")
-    if tex.kind == "cube":
-        raise Unsupported(f"{where}: a cube texture in a stage has no coordinates in the spec outside "
-                          f"environment mapping")

@@ -10,6 +10,8 @@ GL_TEXTURE with its last column made (0, 0, 0, 1): the spec keeps the first comp
 """
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 from OpenGL import GL
 
@@ -56,14 +58,13 @@ def upload(tex, generate: bool = True) -> tuple:
     name = int(GL.glGenTextures(1))
     GL.glBindTexture(target, name)
     GL.glPixelStorei(GL.GL_UNPACK_ALIGNMENT, 1)
-    if tex.kind == "cube":
-        for face in range(6):
-            _image(GL.GL_TEXTURE_CUBE_MAP_POSITIVE_X + face, 0, tex, tex.texels[face])
-        GL.glTexParameteri(target, GL.GL_TEXTURE_MAX_LEVEL, 0)
-        return target, name
     levels = [tex.texels] + ([] if isinstance(tex.mipmaps, str) else list(tex.mipmaps))
     for level, texels in enumerate(levels):
-        _image(target, level, tex, texels)
+        if tex.kind == "cube":                     # face by face, +x −x +y −y +z −z
+            for face in range(6):
+                _image(GL.GL_TEXTURE_CUBE_MAP_POSITIVE_X + face, level, tex, texels[face])
+        else:
+            _image(target, level, tex, texels)
     if tex.mipmaps == "auto" and generate:
         GL.glGenerateMipmap(target)
     else:
@@ -72,6 +73,9 @@ def upload(tex, generate: bool = True) -> tuple:
 
 
 def set_sampler(target, sampler) -> None:
+    if target == GL.GL_TEXTURE_CUBE_MAP:           # a face is read clamped to its edges (docs/spec.md)
+        sampler = replace(sampler, wrap=("clamp", "clamp", sampler.wrap[2]))
+        GL.glDisable(GL.GL_TEXTURE_CUBE_MAP_SEAMLESS)
     GL.glTexParameteri(target, GL.GL_TEXTURE_MIN_FILTER, MIN_FILTER[(sampler.min_filter, sampler.mip_filter)])
     GL.glTexParameteri(target, GL.GL_TEXTURE_MAG_FILTER, MAG_FILTER[sampler.mag_filter])
     for pname, mode in zip((GL.GL_TEXTURE_WRAP_S, GL.GL_TEXTURE_WRAP_T, GL.GL_TEXTURE_WRAP_R), sampler.wrap):

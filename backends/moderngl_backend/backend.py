@@ -325,7 +325,8 @@ class ModernglBackend:
         ctx.blend_equation = mgl.FUNC_ADD
         for cap in (rawgl.GL_STENCIL_TEST, rawgl.GL_SCISSOR_TEST, rawgl.GL_DITHER,
                     rawgl.GL_SAMPLE_ALPHA_TO_COVERAGE, rawgl.GL_SAMPLE_COVERAGE, rawgl.GL_DEPTH_CLAMP,
-                    rawgl.GL_FRAMEBUFFER_SRGB, rawgl.GL_COLOR_LOGIC_OP, rawgl.GL_MULTISAMPLE):
+                    rawgl.GL_FRAMEBUFFER_SRGB, rawgl.GL_COLOR_LOGIC_OP, rawgl.GL_MULTISAMPLE,
+                    rawgl.GL_TEXTURE_CUBE_MAP_SEAMLESS):
             rawgl.glDisable(cap)
         rawgl.glColorMask(1, 1, 1, 1)
         rawgl.glDepthMask(1)
