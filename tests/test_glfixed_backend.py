@@ -241,3 +241,23 @@ def test_debug_shows_the_state_the_driver_drew_with(glfixed):
     lit = _without_specular(dict(get("shade.gouraud").directed(SIZE))["sphere_gouraud"])
     text = worker.render(lit).frame.debug["pass 0 draw 0"]
     assert "GL_LIGHTING on" in text and "GL_NORMALIZE on" in text and "lights on: [0]" in text
+
+
+@pytest.mark.parametrize("mip", [False, True])
+def test_a_cube_texture_in_a_stage_matches_the_reference(glfixed, mip):
+    """docs/spec.md, "A cube texture in a stage": the stage's direction picks the face, which is
+    read clamped to its edges — as GL_TEXTURE_CUBE_MAP on a fixed-function unit reads it, the
+    face chain uploaded face by face when the sampler reads mipmaps."""
+    from dataclasses import replace
+    worker, precision = glfixed
+    scene = dict(get("compose.shading_tricks").directed(SIZE))["cube_texture_in_a_stage_on_a_lit_cube"]
+    if mip:
+        (pas,) = scene.passes
+        draw = pas.draws[0]
+        (stage,) = draw.stages
+        stage = replace(stage, sampler=replace(stage.sampler, mip_filter="linear"))
+        textures = tuple(replace(t, mipmaps="auto") if t.name == stage.sampler.texture else t for t in scene.textures)
+        scene = replace(scene, textures=textures,
+                        passes=(replace(pas, draws=(replace(draw, stages=(stage,)),) + pas.draws[1:]),))
+    verdict = _verdict(worker, precision, scene, "compose.shading_tricks")
+    assert verdict.status == "pass", verdict.reason
